@@ -1,0 +1,297 @@
+"""The planar circular restricted three-body problem (CR3BP) and its L4 point.
+
+Frame and units
+---------------
+Synodic barycentric frame, rotating with the primaries, nondimensional units: the distance
+between the primaries is 1, their mean motion is 1 (so the synodic period is 2 pi) and their
+total mass is 1.  The larger primary (mass 1 - mu) sits at (-mu, 0), the smaller (mass mu) at
+(1 - mu, 0) and L4 at (1/2 - mu, sqrt(3)/2).  A state is (x, y, vx, vy), velocities relative
+to the rotating frame.
+
+Equations of motion::
+
+    x'' - 2 y' = dOmega/dx,     y'' + 2 x' = dOmega/dy,
+    Omega = (x^2 + y^2) / 2 + (1 - mu) / r1 + mu / r2,
+
+and the Jacobi constant is ``C = 2 Omega - (vx^2 + vy^2)`` (no mu (1 - mu) / 2 term, so
+``C(L4) = 3 - mu (1 - mu)``).
+
+Principal-axis frame at L4
+--------------------------
+The Hessian of Omega at L4 has eigenvalues ``lambda_t < lambda_r`` (sum 3, product
+27 mu (1 - mu) / 4).  Its eigenvectors are the *radial* axis ``e_r`` (large eigenvalue; for small
+mu it points from the larger primary through L4, and that is its sign) and the *tangential*
+axis ``e_t = R(+90 deg) e_r`` (small eigenvalue).  A principal-axis frame is centred on L4
+with a master axis ``e1`` (``e_t`` or ``e_r``) and ``e2 = R(+90 deg) e1``; being a proper
+rotation of the synodic frame it keeps the Coriolis terms, so the equations read::
+
+    xi'' - 2 eta' + k1 xi = N1(xi, eta),    eta'' + 2 xi' + k2 eta = N2(xi, eta)
+
+with ``k1 = -lambda(e1)``, ``k2 = -lambda(e2)`` (the paper's Eq. 40 with g = 2).
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .errors import InputError
+
+#: Routh's critical mass ratio: L4 is linearly stable only for mu below it.
+ROUTH_MASS_RATIO = (1.0 - math.sqrt(23.0 / 27.0)) / 2.0
+
+# Gravitational parameters (km^3/s^2) of JPL's DE440 (Park et al. 2021, AJ 161:105).
+_GM_SUN = 132712440041.279419
+_GM_JUPITER_SYSTEM = 126712764.1
+_GM_EARTH_MOON = 403503.235625
+
+#: Named systems and their mass ratios mu = m2 / (m1 + m2).
+#: earth-moon: the value of JPL's three-body periodic-orbit catalogue (1.215058560962404e-2);
+#: sun-jupiter and sun-earth (Earth-Moon barycentre) from DE440 gravitational parameters.
+SYSTEMS = {
+    "earth-moon": 0.012150585609624,
+    "sun-jupiter": _GM_JUPITER_SYSTEM / (_GM_SUN + _GM_JUPITER_SYSTEM),
+    "sun-earth": _GM_EARTH_MOON / (_GM_SUN + _GM_EARTH_MOON),
+}
+
+FAMILIES = ("long", "short")
+MASTER_AXES = ("tangential", "radial")
+
+
+def check_finite(name, value):
+    """Return ``value`` as a float array, or raise naming ``name`` if any entry is not finite."""
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+def check_mass_ratio(mass_ratio, l4=False):
+    """Validate a mass ratio and return it as a float.
+
+    Parameters
+    ----------
+    mass_ratio : float
+        mu = m2 / (m1 + m2); allowed ``0 < mu <= 1/2``.
+    l4 : bool
+        Also require ``mu < ROUTH_MASS_RATIO`` (0.0385209), below which L4 is linearly stable
+        and has the long- and short-period families.
+    """
+    try:
+        mu = float(mass_ratio)
+    except (TypeError, ValueError):
+        raise InputError(f"mass_ratio must be a number in (0, 0.5], got {mass_ratio!r}") from None
+    if not math.isfinite(mu) or not 0.0 < mu <= 0.5:
+        raise InputError(f"mass_ratio must be finite and in (0, 0.5], got {mass_ratio!r}")
+    if l4 and mu >= ROUTH_MASS_RATIO:
+        raise InputError(
+            f"mass_ratio must be below Routh's value {ROUTH_MASS_RATIO:.7f} for L4 motion "
+            f"(L4 is unstable above it), got {mu!r}"
+        )
+    return mu
+
+
+def system_mass_ratio(name):
+    """Mass ratio of a named system (``earth-moon``, ``sun-jupiter``, ``sun-earth``)."""
+    key = str(name).lower()
+    if key not in SYSTEMS:
+        raise InputError(f"system must be one of {', '.join(SYSTEMS)}, got {name!r}")
+    return SYSTEMS[key]
+
+
+def check_family(family):
+    if family not in FAMILIES:
+        raise InputError(f"family must be 'long' or 'short', got {family!r}")
+    return family
+
+
+def check_master(master):
+    if master not in MASTER_AXES:
+        raise InputError(f"master must be 'tangential' or 'radial', got {master!r}")
+    return master
+
+
+def check_state(state, name="state"):
+    """A finite planar state (x, y, vx, vy) as a float array of shape (4,)."""
+    arr = check_finite(name, state)
+    if arr.shape != (4,):
+        raise InputError(f"{name} must be four numbers (x, y, vx, vy), got shape {arr.shape}")
+    return arr
+
+
+def l4_position(mass_ratio):
+    """Position of L4 in the synodic frame: (1/2 - mu, sqrt(3)/2)."""
+    mu = check_mass_ratio(mass_ratio)
+    return np.array([0.5 - mu, math.sqrt(3.0) / 2.0])
+
+
+def l4_state(mass_ratio):
+    """The equilibrium state (x, y, vx, vy) of L4."""
+    return np.concatenate([l4_position(mass_ratio), [0.0, 0.0]])
+
+
+def effective_potential(position, mass_ratio):
+    """Omega(x, y) = (x^2 + y^2)/2 + (1 - mu)/r1 + mu/r2; ``position[..., :2]`` in synodic units."""
+    mu = check_mass_ratio(mass_ratio)
+    p = np.asarray(position, dtype=float)
+    x, y = p[..., 0], p[..., 1]
+    r1 = np.hypot(x + mu, y)
+    r2 = np.hypot(x - 1.0 + mu, y)
+    return 0.5 * (x * x + y * y) + (1.0 - mu) / r1 + mu / r2
+
+
+def jacobi_constant(state, mass_ratio):
+    """Jacobi constant C = 2 Omega - v^2 of states ``(..., 4)`` in the synodic frame."""
+    s = np.asarray(state, dtype=float)
+    return 2.0 * effective_potential(s[..., :2], mass_ratio) - (s[..., 2] ** 2 + s[..., 3] ** 2)
+
+
+def acceleration(state, mass_ratio):
+    """Time derivative (vx, vy, ax, ay) of a synodic state (reference NumPy implementation)."""
+    mu = check_mass_ratio(mass_ratio)
+    x, y, vx, vy = np.asarray(state, dtype=float)
+    dx1, dx2 = x + mu, x - 1.0 + mu
+    r1c = (dx1 * dx1 + y * y) ** 1.5
+    r2c = (dx2 * dx2 + y * y) ** 1.5
+    ax = x + 2.0 * vy - (1.0 - mu) * dx1 / r1c - mu * dx2 / r2c
+    ay = y - 2.0 * vx - (1.0 - mu) * y / r1c - mu * y / r2c
+    return np.array([vx, vy, ax, ay])
+
+
+def l4_hessian(mass_ratio):
+    """Hessian of Omega at L4: [[3/4, 3 sqrt(3)/4 (1 - 2 mu)], [., 9/4]] (closed form)."""
+    mu = check_mass_ratio(mass_ratio)
+    off = 3.0 * math.sqrt(3.0) / 4.0 * (1.0 - 2.0 * mu)
+    return np.array([[0.75, off], [off, 2.25]])
+
+
+@dataclass(frozen=True)
+class PrincipalAxes:
+    """The principal axes of the Hessian of Omega at L4 (synodic-frame unit vectors).
+
+    Attributes
+    ----------
+    tangential, radial : ndarray (2,)
+        Unit vectors; ``tangential = R(+90 deg) radial``.
+    lambda_tangential, lambda_radial : float
+        The Hessian eigenvalues along each axis (``lambda_t < lambda_r``).
+    """
+
+    tangential: np.ndarray
+    radial: np.ndarray
+    lambda_tangential: float
+    lambda_radial: float
+
+
+def principal_axes(mass_ratio):
+    """Principal axes of the L4 Hessian with the package's sign rule (see module docstring)."""
+    mu = check_mass_ratio(mass_ratio)
+    hess = l4_hessian(mu)
+    disc = math.sqrt(9.0 / 4.0 - 27.0 * mu * (1.0 - mu) / 4.0)
+    lam_t, lam_r = 1.5 - disc, 1.5 + disc
+    # eigenvector of the large eigenvalue: (H - lam_t I) has range along it
+    col = hess[:, 1] - np.array([0.0, lam_t])
+    radial = col / np.linalg.norm(col)
+    if radial @ (l4_position(mu) - np.array([-mu, 0.0])) < 0.0:
+        radial = -radial
+    tangential = np.array([-radial[1], radial[0]])
+    return PrincipalAxes(tangential, radial, lam_t, lam_r)
+
+
+def principal_frame(mass_ratio, master="tangential"):
+    """Rotation ``R`` (2x2, columns e1, e2) and stiffnesses (k1, k2) of a principal-axis frame.
+
+    Synodic displacement from L4 = ``R @ (xi, eta)``.  ``e1`` is the master axis and
+    ``e2 = R(+90 deg) e1``, so ``R`` is a proper rotation.
+    """
+    check_master(master)
+    axes = principal_axes(mass_ratio)
+    if master == "tangential":
+        e1, lam1, lam2 = axes.tangential, axes.lambda_tangential, axes.lambda_radial
+    else:
+        e1, lam1, lam2 = axes.radial, axes.lambda_radial, axes.lambda_tangential
+    e2 = np.array([-e1[1], e1[0]])
+    return np.column_stack([e1, e2]), -lam1, -lam2
+
+
+def synodic_to_principal(state, mass_ratio, master="tangential"):
+    """Synodic states ``(..., 4)`` to principal-axis states (xi, eta, xi', eta') about L4."""
+    rot, _, _ = principal_frame(mass_ratio, master)
+    s = np.asarray(state, dtype=float)
+    out = np.empty_like(s)
+    out[..., :2] = (s[..., :2] - l4_position(mass_ratio)) @ rot
+    out[..., 2:] = s[..., 2:] @ rot
+    return out
+
+
+def principal_to_synodic(state, mass_ratio, master="tangential"):
+    """Principal-axis states (xi, eta, xi', eta') about L4 to synodic states ``(..., 4)``."""
+    rot, _, _ = principal_frame(mass_ratio, master)
+    s = np.asarray(state, dtype=float)
+    out = np.empty_like(s)
+    out[..., :2] = s[..., :2] @ rot.T + l4_position(mass_ratio)
+    out[..., 2:] = s[..., 2:] @ rot.T
+    return out
+
+
+@dataclass(frozen=True)
+class LinearModes:
+    """Linearisation at L4.
+
+    Attributes
+    ----------
+    frequency_long, frequency_short : float
+        Angular frequencies (synodic time units) of the long- and short-period modes, the
+        roots of ``w^4 - w^2 + 27 mu (1 - mu) / 4 = 0``.
+    shape_long, shape_short : ndarray (4,) complex
+        Synodic mode shapes ``v`` such that ``Re(v exp(i w t))`` is a solution of the
+        linearised equations; normalised so that the tangential component of position is 1.
+    """
+
+    frequency_long: float
+    frequency_short: float
+    shape_long: np.ndarray
+    shape_short: np.ndarray
+
+    def frequency(self, family):
+        return self.frequency_long if check_family(family) == "long" else self.frequency_short
+
+    def other_frequency(self, family):
+        return self.frequency_short if check_family(family) == "long" else self.frequency_long
+
+
+def linear_modes(mass_ratio):
+    """Frequencies and mode shapes of the linearised motion about L4 (requires mu < Routh)."""
+    mu = check_mass_ratio(mass_ratio, l4=True)
+    root = math.sqrt(1.0 - 27.0 * mu * (1.0 - mu))
+    w_long = math.sqrt((1.0 - root) / 2.0)
+    w_short = math.sqrt((1.0 + root) / 2.0)
+    rot, k1, _ = principal_frame(mu, "tangential")
+    shapes = []
+    for w in (w_long, w_short):
+        # xi = cos wt, eta = a2 xi' (see relations.linear_relation)
+        a2 = (w * w - k1) / (2.0 * w * w)
+        xi, eta = 1.0, a2 * 1j * w
+        pos = rot @ np.array([xi, eta])
+        shapes.append(np.concatenate([pos, 1j * w * pos]))
+    return LinearModes(w_long, w_short, shapes[0], shapes[1])
+
+
+def linear_orbit_state(mass_ratio, family, amplitude, phase=0.0):
+    """Synodic state of the linear L4 orbit at a phase.
+
+    Parameters
+    ----------
+    mass_ratio : float
+    family : {'long', 'short'}
+    amplitude : float
+        Amplitude of the tangential principal-axis coordinate (nondimensional length).
+    phase : float
+        ``omega t`` in radians; phase 0 is the maximum of the tangential coordinate.
+    """
+    modes = linear_modes(mass_ratio)
+    shape = modes.shape_long if check_family(family) == "long" else modes.shape_short
+    amp = float(check_finite("amplitude", amplitude))
+    if amp < 0.0:
+        raise InputError(f"amplitude must be >= 0, got {amplitude!r}")
+    return l4_state(mass_ratio) + amp * np.real(shape * np.exp(1j * phase))
