@@ -158,6 +158,239 @@ def run(parser, argv, number_options=()):
         return 2
 
 
+def _add_propagate(sub):
+    """``orbits propagate``: numba DOP853 propagation of one synodic state."""
+    from . import integrate
+
+    p = sub.add_parser(
+        "propagate",
+        help="propagate a state with the numba DOP853 integrator",
+        description="Propagate a state of the planar CR3BP forward in time with the numba "
+                    "DOP853 integrator (scipy's DOP853 algorithm).  Synodic barycentric frame, "
+                    "nondimensional units: primaries at (-mu, 0) and (1-mu, 0), distance 1, mean "
+                    "motion 1, so one synodic period is 2 pi time units.  The JSON has the final "
+                    "'state', 'time', 'steps', 'rejected', 'evaluations', the Jacobi constant of "
+                    "the initial state 'jacobi_constant' and 'jacobi_drift' = C(final) - C(initial); "
+                    "with --samples also 'times' and 'trajectory', with --stm also 'stm'.  "
+                    "Exit status 2 for invalid input, 1 for a numerical failure (step limit, "
+                    "step underflow, approach to a primary, overflow).",
+    )
+    add_mass_ratio(p)
+    p.add_argument("--state", required=True, type=number_list("--state", 4),
+                   metavar="X Y VX VY", help="initial synodic state (x, y, vx, vy)")
+    p.add_argument("--time", required=True, type=finite_float("--time", low=0.0), metavar="T",
+                   help="duration in synodic time units, T >= 0")
+    p.add_argument("--rtol", type=finite_float("--rtol", low=0.0, low_open=True), default=1e-12,
+                   help="relative tolerance, > 0, raised to 100 eps = 2.2e-14 if smaller "
+                        "(default 1e-12)")
+    p.add_argument("--atol", type=finite_float("--atol", low=0.0, low_open=True), default=1e-12,
+                   help="absolute tolerance, > 0 (default 1e-12)")
+    p.add_argument("--samples", type=positive_int("--samples", low=2), metavar="N",
+                   help="also report the states at N equally spaced times from 0 to T (N >= 2)")
+    p.add_argument("--stm", action="store_true",
+                   help="also integrate the 4x4 state transition matrix (row-major in JSON)")
+    p.add_argument("--max-steps", type=positive_int("--max-steps"),
+                   default=integrate.DEFAULT_MAX_STEPS,
+                   help=f"maximum accepted steps (default {integrate.DEFAULT_MAX_STEPS})")
+    p.add_argument("--min-radius", type=finite_float("--min-radius", low=0.0),
+                   default=integrate.DEFAULT_MIN_RADIUS,
+                   help="stop when closer than this to a primary, nondimensional length "
+                        f"(default {integrate.DEFAULT_MIN_RADIUS:g}; 0 disables)")
+    add_json(p)
+
+    def handler(args):
+        mu = mass_ratio_of(args)
+        state = cr3bp.check_state(args.state)
+        times = None if args.samples is None else np.linspace(0.0, args.time, args.samples)
+        run_one = integrate.propagate_stm if args.stm else integrate.propagate
+        res = run_one(state, args.time, mu, rtol=args.rtol, atol=args.atol, times=times,
+                      max_steps=args.max_steps, min_radius=args.min_radius)
+        c0 = float(cr3bp.jacobi_constant(state, mu))
+        c1 = float(cr3bp.jacobi_constant(res.state, mu))
+        payload = {
+            "mass_ratio": mu,
+            "frame": "synodic",
+            "initial_state": state,
+            "state": res.state,
+            "time": res.time,
+            "steps": res.steps,
+            "rejected": res.rejected,
+            "evaluations": res.evaluations,
+            "rtol": args.rtol,
+            "atol": args.atol,
+            "jacobi_constant": c0,
+            "jacobi_drift": c1 - c0,
+        }
+        if times is not None:
+            payload["times"] = res.times
+            payload["trajectory"] = res.trajectory
+        if args.stm:
+            payload["stm"] = res.stm
+        summary = [
+            f"mu = {mu!r}, t = {res.time!r}: {res.steps} steps ({res.rejected} rejected, "
+            f"{res.evaluations} evaluations)",
+            "final state (x, y, vx, vy) = " + " ".join(f"{v:.17g}" for v in res.state),
+            f"Jacobi constant {c0:.17g}, drift {c1 - c0:.3e}",
+        ]
+        if args.stm:
+            summary.append("STM =\n" + np.array2string(res.stm, precision=12))
+        emit(args, payload, summary)
+        return 0
+
+    p.set_defaults(func=handler)
+
+
+def _add_correct(sub):
+    """``orbits correct``: differential correction of a guess into a periodic orbit."""
+    from . import periodic
+
+    p = sub.add_parser(
+        "correct",
+        help="correct a guess into a periodic orbit (differential correction)",
+        description="Correct an initial state and period into a periodic orbit of the planar "
+                    "CR3BP by Gauss-Newton differential correction with the state transition "
+                    "matrix, a phase condition (Poincare section through the guess normal to the "
+                    "flow) and the Jacobi constant or the period held fixed.  Synodic barycentric "
+                    "frame, nondimensional units (one synodic period is 2 pi).  The JSON has "
+                    "'state', 'period', 'jacobi_constant', 'closure_error' (|X(T) - X0| / "
+                    "|X0 - X_L4|), 'iterations', 'monodromy_eigenvalues' as [re, im] pairs ordered "
+                    "by distance from 1 (the trivial pair first), 'stability_index' "
+                    "nu = (trace M - 2)/2, 'rotation_number' theta/2pi of the nontrivial pair "
+                    "(null off the unit circle), 'monodromy' (4x4), 'residuals' and 'mass_ratio'.  "
+                    "Non-convergence exits with status 1.",
+    )
+    add_mass_ratio(p)
+    p.add_argument("--state", required=True, type=number_list("--state", 4),
+                   metavar="X Y VX VY", help="initial guess, synodic state (x, y, vx, vy)")
+    p.add_argument("--period", required=True, type=finite_float("--period", low=0.0, low_open=True),
+                   metavar="T", help="period guess in synodic time units, T > 0")
+    p.add_argument("--fix", choices=periodic.FIXES, default="jacobi",
+                   help="hold the Jacobi constant (default) or the period fixed")
+    p.add_argument("--jacobi-constant", type=finite_float("--jacobi-constant"), metavar="C",
+                   help="target Jacobi constant with --fix jacobi (default: that of --state)")
+    p.add_argument("--tol", type=finite_float("--tol", low=0.0, low_open=True), default=1e-11,
+                   help="convergence threshold on the relative residual, 0 < tol < 1 (default 1e-11)")
+    p.add_argument("--max-iterations", type=positive_int("--max-iterations"), default=25,
+                   help="maximum Newton updates (default 25)")
+    add_json(p)
+
+    def handler(args):
+        mu = mass_ratio_of(args)
+        orbit = periodic.correct_orbit(args.state, args.period, mu, fix=args.fix,
+                                       jacobi_constant=args.jacobi_constant, tol=args.tol,
+                                       max_iterations=args.max_iterations)
+        st = orbit.stability
+        payload = {
+            "mass_ratio": mu,
+            "frame": "synodic",
+            "fix": args.fix,
+            "state": orbit.state,
+            "period": orbit.period,
+            "jacobi_constant": orbit.jacobi_constant,
+            "closure_error": orbit.closure_error,
+            "iterations": orbit.iterations,
+            "monodromy_eigenvalues": [[float(v.real), float(v.imag)]
+                                      for v in orbit.monodromy_eigenvalues],
+            "stability_index": st.index,
+            "rotation_number": None if math.isnan(st.rotation_number) else st.rotation_number,
+            "monodromy": orbit.monodromy,
+            "residuals": list(orbit.residuals),
+        }
+        summary = [
+            f"periodic orbit, mu = {mu!r}, {orbit.iterations} iterations, "
+            f"closure error {orbit.closure_error:.3e}",
+            "state (x, y, vx, vy) = " + " ".join(f"{v:.17g}" for v in orbit.state),
+            f"period {orbit.period:.17g}, Jacobi constant {orbit.jacobi_constant:.17g}",
+            f"stability index {st.index:.12g}"
+            + ("" if math.isnan(st.rotation_number) else f", rotation number {st.rotation_number:.12g}"),
+            "monodromy eigenvalues " + ", ".join(f"{v.real:.12g}{v.imag:+.12g}j"
+                                                 for v in orbit.monodromy_eigenvalues),
+        ]
+        emit(args, payload, summary)
+        return 0
+
+    p.set_defaults(func=handler)
+
+
+def _add_family(sub):
+    """``orbits family``: pseudo-arclength continuation of an L4 family."""
+    from . import continuation
+
+    p = sub.add_parser(
+        "family",
+        help="follow the long- or short-period family of L4 by continuation",
+        description="Follow the long- or short-period family of periodic orbits about L4 from "
+                    "the linear orbit at small amplitude by pseudo-arclength continuation, with a "
+                    "differential correction at every member.  Stops at the first bifurcation "
+                    "or low-order resonance of the monodromy (nontrivial multipliers at +1, -1 or "
+                    "exp(+-2 pi i p/q), q <= --max-resonance-order), at a turning point of the "
+                    "Jacobi constant, after --count members or past --max-distance, and says why.  "
+                    "Synodic barycentric frame, nondimensional units.  The CSV (written "
+                    "atomically, '#' provenance lines) has one row per member: state, period, "
+                    "Jacobi constant, maximum distance from L4, closure error, stability index "
+                    "nu = (trace M - 2)/2, rotation number theta/2pi and the monodromy eigenvalues.  "
+                    "The JSON has 'stop_kind', 'stop_reason', 'resonance' [p, q], 'count' and "
+                    "'members' (eigenvalues as [re, im] pairs).",
+    )
+    add_mass_ratio(p)
+    p.add_argument("--family", required=True, choices=cr3bp.FAMILIES, help="long or short")
+    p.add_argument("--count", type=positive_int("--count", low=2), default=40, metavar="N",
+                   help="maximum number of members, N >= 2 (default 40)")
+    p.add_argument("--step", type=finite_float("--step", low=0.0, low_open=True), default=0.02,
+                   metavar="S", help="largest pseudo-arclength step in (x, y, vx, vy, T), S > 0 "
+                                     "(default 0.02)")
+    p.add_argument("--max-jacobi-change", type=finite_float("--max-jacobi-change", low=0.0,
+                                                            low_open=True),
+                   metavar="D", help="largest change of the Jacobi constant between members, D > 0")
+    p.add_argument("--seed-amplitude", type=finite_float("--seed-amplitude", low=0.0, low_open=True),
+                   default=0.01, metavar="A",
+                   help="tangential amplitude of the linear seed orbit (default 0.01)")
+    p.add_argument("--max-resonance-order", type=positive_int("--max-resonance-order", low=2),
+                   default=4, metavar="Q", help="stop at resonances p/q with q <= Q (default 4)")
+    p.add_argument("--max-distance", type=finite_float("--max-distance", low=0.0, low_open=True),
+                   metavar="R", help="stop after the first member reaching distance R from L4")
+    p.add_argument("--csv", required=True, metavar="PATH", help="CSV file to write")
+    p.add_argument("--plot", metavar="PATH",
+                   help="also draw the family (orbits about L4, period against Jacobi constant) "
+                        "to this PNG (needs matplotlib)")
+    add_json(p)
+
+    def handler(args):
+        mu = mass_ratio_of(args, l4=True)
+        fam = continuation.follow_family(
+            mu, args.family, count=args.count, step=args.step,
+            max_jacobi_change=args.max_jacobi_change, seed_amplitude=args.seed_amplitude,
+            max_resonance_order=args.max_resonance_order, max_distance=args.max_distance)
+        command = (f"orbits family --mass-ratio {mu!r} --family {args.family} --count {args.count} "
+                   f"--step {args.step!r} --seed-amplitude {args.seed_amplitude!r} "
+                   f"--max-resonance-order {args.max_resonance_order}"
+                   + ("" if args.max_jacobi_change is None
+                      else f" --max-jacobi-change {args.max_jacobi_change!r}")
+                   + ("" if args.max_distance is None else f" --max-distance {args.max_distance!r}")
+                   + f" --csv {args.csv}")
+        continuation.write_family_csv(fam, args.csv, command=command)
+        if args.plot:
+            try:
+                from . import plotting
+                plotting.plot_family(fam, args.plot)
+            except ImportError as exc:
+                raise ValueError(f"--plot needs matplotlib ({exc})") from None
+        payload = continuation.family_summary(fam)
+        payload.update(frame="synodic", csv=args.csv, plot=args.plot)
+        last = fam.members[-1]
+        summary = [
+            f"{args.family}-period family, mu = {mu!r}: {len(fam.members)} members written to "
+            f"{args.csv}",
+            f"last member: C = {last.jacobi_constant:.12g}, T = {last.period:.12g}, "
+            f"max distance from L4 {last.max_distance:.6g}, stability index {last.stability_index:.9g}",
+            f"stop ({fam.stop_kind}): {fam.stop_reason}",
+        ]
+        emit(args, payload, summary)
+        return 0
+
+    p.set_defaults(func=handler)
+
+
 def build_parser():
     parser = OneLineParser(
         prog="orbits",
@@ -167,6 +400,9 @@ def build_parser():
     )
     sub = parser.add_subparsers(metavar="COMMAND", parser_class=OneLineParser)
     # one line per command: each _add_* function below defines its options and handler
+    _add_propagate(sub)
+    _add_correct(sub)
+    _add_family(sub)
     return parser
 
 

@@ -1,0 +1,405 @@
+"""Periodic orbits about L4: closure, differential correction, monodromy and stability.
+
+Frame and units
+---------------
+Every state is synodic barycentric and nondimensional (see :mod:`orbits.cr3bp`): (x, y, vx, vy)
+with the primaries at (-mu, 0) and (1 - mu, 0), L4 at (1/2 - mu, sqrt(3)/2); times are in
+synodic units (one revolution of the primaries is 2 pi).
+
+Differential correction
+-----------------------
+The unknowns are the initial state X0 (4) and the period T.  The equations are
+
+* periodicity ``X(T; X0) - X0 = 0`` (4 equations, Jacobian ``[Phi(T) - I, f(X(T))]``),
+* a phase condition ``(X0 - X_ref) . f(X_ref) = 0``: X0 stays on the Poincare section through
+  the reference state (the guess) normal to the flow, which removes the shift along the orbit,
+* either the Jacobi constant ``C(X0) = C*`` or the period ``T = T*`` (then T is not an unknown).
+
+The Jacobi integral makes the periodicity equations redundant by one (the component of
+``X(T) - X0`` along grad C vanishes to first order whenever ``C(X(T)) = C(X0)``), so the system is
+over-determined by one but consistent; it is solved by Gauss-Newton steps with a least-squares
+solve (``numpy.linalg.lstsq``), which converges quadratically on a zero-residual problem.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from . import cr3bp
+from .errors import InputError, NumericalFailure
+from . import integrate
+
+FIXES = ("jacobi", "period")
+
+# A state closer to L4 than this (nondimensional length and velocity) is the equilibrium
+# itself for every purpose of this module: its relative closure is pure integration noise.
+_EQUILIBRIUM_DISTANCE = 1e-9
+# The correction counts as collapsed onto L4 when the amplitude drops below this fraction of
+# the guess's amplitude (an orbit family does not shrink 1000-fold in a Newton correction).
+_COLLAPSE_FRACTION = 1e-3
+# Relative closure below which the orbit already closes at T/k, i.e. T is a k-fold multiple.
+_MULTIPLE_TOLERANCE = 1e-6
+_MAX_MULTIPLE = 6
+# The integration noise floor of the relative residual is taken as this multiple of
+# rtol |X0| / |X0 - X_L4|.
+_NOISE_FACTOR = 10.0
+
+
+@dataclass(frozen=True)
+class Stability:
+    """Stability of a planar periodic orbit from its monodromy matrix.
+
+    The monodromy of a planar CR3BP periodic orbit has a double eigenvalue 1 (along the flow
+    and along the family) and a reciprocal nontrivial pair ``lambda, 1/lambda``.
+
+    Attributes
+    ----------
+    index : float
+        Stability index ``nu = (lambda + 1/lambda) / 2 = (trace(M) - 2) / 2``; the orbit is
+        linearly stable for ``|nu| < 1`` (pair ``exp(+-i theta)`` with ``cos theta = nu``).
+    rotation_number : float
+        ``theta / (2 pi)`` in [0, 1/2] for an orbit on the unit circle (``|nu| <= 1``), NaN
+        otherwise.
+    on_unit_circle : bool
+        ``|nu| <= 1``.
+    multipliers : ndarray (2,) complex
+        The nontrivial pair ``nu +- sqrt(nu^2 - 1)``.
+    """
+
+    index: float
+    rotation_number: float
+    on_unit_circle: bool
+    multipliers: np.ndarray
+
+
+def stability(monodromy):
+    """Stability index, rotation number and nontrivial multipliers of a monodromy matrix.
+
+    The index comes from the trace, which is well conditioned, rather than from the
+    eigenvalues: the trivial double eigenvalue 1 is a Jordan block whose computed eigenvalues
+    carry errors of order sqrt(machine precision) and would pollute a root-based split.
+
+    Parameters
+    ----------
+    monodromy : array_like (4, 4)
+        State transition matrix over one period (synodic frame).
+
+    Returns
+    -------
+    Stability
+    """
+    m = cr3bp.check_finite("monodromy", monodromy)
+    if m.shape != (4, 4):
+        raise InputError(f"monodromy must be a 4x4 matrix, got shape {m.shape}")
+    nu = 0.5 * (float(np.trace(m)) - 2.0)
+    root = np.sqrt(complex(nu * nu - 1.0))
+    pair = np.array([nu + root, nu - root])
+    on_circle = abs(nu) <= 1.0
+    rho = math.acos(nu) / (2.0 * math.pi) if on_circle else math.nan
+    return Stability(nu, rho, on_circle, pair)
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A corrected periodic orbit of the planar CR3BP.
+
+    Attributes
+    ----------
+    state : ndarray (4,)
+        Initial state (x, y, vx, vy), synodic barycentric frame, nondimensional.
+    period : float
+        Period in synodic time units (2 pi = one revolution of the primaries).
+    jacobi_constant : float
+        ``C = 2 Omega - v^2`` of ``state``.
+    closure_error : float
+        ``|X(T) - X0| / |X0 - X_L4|`` at the returned state (relative closure).
+    iterations : int
+        Newton (Gauss-Newton) updates that were applied to the guess.
+    monodromy : ndarray (4, 4)
+        State transition matrix over one period from ``state``.
+    monodromy_eigenvalues : ndarray (4,) complex
+        Eigenvalues of ``monodromy``, ordered by distance from 1 (the trivial pair first).
+    mass_ratio : float
+    residuals : tuple of float
+        Scaled residual norm before each update and at the end (shows the quadratic convergence).
+    """
+
+    state: np.ndarray
+    period: float
+    jacobi_constant: float
+    closure_error: float
+    iterations: int
+    monodromy: np.ndarray
+    monodromy_eigenvalues: np.ndarray
+    mass_ratio: float
+    residuals: tuple = ()
+
+    @property
+    def stability(self):
+        """:class:`Stability` of the orbit (from the monodromy trace)."""
+        return stability(self.monodromy)
+
+    @property
+    def amplitude(self):
+        """``|X0 - X_L4|``: distance of the initial state from the equilibrium (state norm)."""
+        return float(np.linalg.norm(self.state - cr3bp.l4_state(self.mass_ratio)))
+
+
+def _check_period(period):
+    try:
+        value = float(period)
+    except (TypeError, ValueError):
+        raise InputError(f"period must be a positive number, got {period!r}") from None
+    if not math.isfinite(value) or value <= 0.0:
+        raise InputError(f"period must be finite and > 0, got {period!r}")
+    return value
+
+
+def _check_tolerance(name, value, high=1.0):
+    try:
+        tol = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number in (0, {high}), got {value!r}") from None
+    if not math.isfinite(tol) or not 0.0 < tol < high:
+        raise InputError(f"{name} must be in (0, {high}), got {value!r}")
+    return tol
+
+
+def _check_iterations(max_iterations):
+    try:
+        ok = not isinstance(max_iterations, bool) and int(max_iterations) == max_iterations \
+            and max_iterations >= 1
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise InputError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    return int(max_iterations)
+
+
+def jacobi_gradient(state, mass_ratio):
+    """Gradient of the Jacobi constant, ``(2 Omega_x, 2 Omega_y, -2 vx, -2 vy)``, synodic frame."""
+    s = np.asarray(state, dtype=float)
+    acc = cr3bp.acceleration(s, mass_ratio)
+    # acceleration = (vx, vy, Omega_x + 2 vy, Omega_y - 2 vx)
+    return 2.0 * np.array([acc[2] - 2.0 * s[3], acc[3] + 2.0 * s[2], -s[2], -s[3]])
+
+
+def closure_error(state, period, mass_ratio, rtol=1e-13, atol=1e-13):
+    """Relative closure ``|X(T) - X0| / |X0 - X_L4|`` of a state over a period.
+
+    Parameters
+    ----------
+    state : array_like (4,)
+        Initial state (x, y, vx, vy), synodic frame, nondimensional.
+    period : float
+        Integration time T > 0 (synodic time units).
+    mass_ratio : float
+        0 < mu <= 1/2.
+    rtol, atol : float
+        Integrator tolerances (:func:`orbits.integrate.propagate`).
+
+    Returns
+    -------
+    float
+        The closure relative to the distance from L4 (the state-space norm of
+        ``(x, y, vx, vy) - (x_L4, y_L4, 0, 0)``).
+    """
+    mu = cr3bp.check_mass_ratio(mass_ratio)
+    x0 = cr3bp.check_state(state)
+    t = _check_period(period)
+    amplitude = np.linalg.norm(x0 - cr3bp.l4_state(mu))
+    if amplitude < _EQUILIBRIUM_DISTANCE:
+        raise InputError(f"state must differ from L4 by more than {_EQUILIBRIUM_DISTANCE:g} "
+                         f"(relative closure is undefined at the equilibrium), got {amplitude:.3g}")
+    final = integrate.propagate(x0, t, mu, rtol=rtol, atol=atol).state
+    return float(np.linalg.norm(final - x0) / amplitude)
+
+
+def _sorted_eigenvalues(monodromy):
+    vals = np.linalg.eigvals(monodromy)
+    return vals[np.argsort(np.abs(vals - 1.0), kind="stable")]
+
+
+def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None, tol=1e-11,
+                  max_iterations=25, rtol=1e-13, atol=1e-13, reference=None):
+    """Correct a guess into a periodic orbit by differential correction (Gauss-Newton).
+
+    Parameters
+    ----------
+    state : array_like (4,)
+        Initial guess (x, y, vx, vy), synodic barycentric frame, nondimensional; e.g.
+        :func:`orbits.cr3bp.linear_orbit_state`.
+    period : float
+        Guess of the period (synodic time units); with ``fix='period'`` the period kept.
+    mass_ratio : float
+        0 < mu <= 1/2.
+    fix : {'jacobi', 'period'}
+        Quantity held fixed: the Jacobi constant (``jacobi_constant``, default the guess's) or
+        the period (``period``).  Near L4 the period varies only quadratically with amplitude,
+        so ``'jacobi'`` is much better conditioned for small orbits.
+    jacobi_constant : float, optional
+        Target Jacobi constant for ``fix='jacobi'`` (default ``C(state)``).
+    tol : float
+        Convergence threshold on the scaled residual: the relative closure
+        ``|X(T) - X0| / |X0 - X_L4|`` together with the phase and Jacobi conditions measured
+        in the same relative units.  0 < tol < 1.  For small orbits it is raised to the
+        integration noise floor ``10 rtol |X0| / |X0 - X_L4|`` (e.g. 2e-10 for a distance
+        0.005 from L4 with rtol = 1e-13); the attained value is ``closure_error``.
+    max_iterations : int
+        Maximum number of Newton updates.
+    rtol, atol : float
+        Tolerances of the variational integration (:func:`orbits.integrate.propagate_stm`).
+    reference : array_like (4,), optional
+        State defining the phase condition's Poincare section (default: the guess).
+
+    Returns
+    -------
+    PeriodicOrbit
+
+    Raises
+    ------
+    InputError
+        Bad parameters.
+    NumericalFailure
+        No convergence within ``max_iterations``, divergence (integration failure), collapse
+        onto the equilibrium L4, or convergence onto a k-fold multiple of a shorter orbit.
+        ``reached`` holds ``state``, ``period``, ``iterations`` and ``residual``.
+    """
+    mu = cr3bp.check_mass_ratio(mass_ratio)
+    x0 = cr3bp.check_state(state).copy()
+    t = _check_period(period)
+    if fix not in FIXES:
+        raise InputError(f"fix must be 'jacobi' or 'period', got {fix!r}")
+    tol = _check_tolerance("tol", tol)
+    max_iterations = _check_iterations(max_iterations)
+    rtol = _check_tolerance("rtol", rtol)
+    atol = _check_tolerance("atol", atol)
+    xl4 = cr3bp.l4_state(mu)
+    x_ref = x0.copy() if reference is None else cr3bp.check_state(reference, "reference")
+    amp_guess = np.linalg.norm(x0 - xl4)
+    if amp_guess < _EQUILIBRIUM_DISTANCE:
+        raise InputError(f"state must differ from L4 by more than {_EQUILIBRIUM_DISTANCE:g} "
+                         f"(the guess is the equilibrium), got distance {amp_guess:.3g}")
+    if fix == "jacobi":
+        c_target = cr3bp.jacobi_constant(x0, mu) if jacobi_constant is None else \
+            float(cr3bp.check_finite("jacobi_constant", jacobi_constant))
+    elif jacobi_constant is not None:
+        raise InputError("jacobi_constant is only used with fix='jacobi', got fix='period'")
+
+    f_ref = cr3bp.acceleration(x_ref, mu)
+    f_norm = np.linalg.norm(f_ref)
+    if f_norm == 0.0:
+        raise InputError("reference must not be an equilibrium (the flow defines the phase section)")
+    n_ref = f_ref / f_norm
+    g_scale = np.linalg.norm(jacobi_gradient(x_ref, mu))
+
+    def conditions(x, _t, amp):
+        rows = [n_ref @ (x - x_ref) / amp]
+        grads = [np.concatenate([n_ref, [0.0]]) / amp]
+        if fix == "jacobi":
+            rows.append((cr3bp.jacobi_constant(x, mu) - c_target) / (g_scale * amp))
+            grads.append(np.concatenate([jacobi_gradient(x, mu) / g_scale, [0.0]]) / amp)
+        return np.array(rows), np.array(grads)
+
+    return newton_periodic(x0, t, mu, conditions, free_period=(fix == "jacobi"), tol=tol,
+                           max_iterations=max_iterations, rtol=rtol, atol=atol)
+
+
+def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol=1e-11,
+                    max_iterations=25, rtol=1e-13, atol=1e-13, collapse_distance=None):
+    """Gauss-Newton solve of ``X(T) - X0 = 0`` plus extra scalar conditions (building block).
+
+    Parameters
+    ----------
+    state, period : initial guess (synodic frame) and period guess (kept if not ``free_period``).
+    mass_ratio : float, already validated.
+    conditions : callable ``(X0, T, amp) -> (residuals (k,), gradients (k, 5))``
+        Extra conditions (phase, Jacobi constant, pseudo-arclength, ...) in the relative units
+        of the closure (divide by ``amp = |X0 - X_L4|``); gradients with respect to (X0, T).
+    free_period : bool
+        Whether T is an unknown.
+    collapse_distance : float, optional
+        Raise once ``|X0 - X_L4|`` falls below it (default 1e-3 of the guess's distance).
+
+    Returns
+    -------
+    PeriodicOrbit
+    """
+    mu = mass_ratio
+    x0 = np.array(state, dtype=float)
+    t = float(period)
+    xl4 = cr3bp.l4_state(mu)
+    amp_guess = np.linalg.norm(x0 - xl4)
+    floor = max(_EQUILIBRIUM_DISTANCE, _COLLAPSE_FRACTION * amp_guess) \
+        if collapse_distance is None else collapse_distance
+    residuals = []
+    iterations = 0
+
+    def failure(message, residual):
+        return NumericalFailure(message, state=x0.copy(), period=t, iterations=iterations,
+                                residual=residual)
+
+    while True:
+        amp = np.linalg.norm(x0 - xl4)
+        if amp < floor:
+            raise failure(f"the correction collapsed onto the equilibrium L4 (distance {amp:.3g} "
+                          f"from L4 after {iterations} iterations; guess distance {amp_guess:.3g})",
+                          residuals[-1] if residuals else math.nan)
+        try:
+            prop = integrate.propagate_stm(x0, t, mu, rtol=rtol, atol=atol)
+        except NumericalFailure as exc:
+            raise failure(f"integration failed during the correction after {iterations} "
+                          f"iterations: {exc}", residuals[-1] if residuals else math.nan) from exc
+        xt, phi = np.asarray(prop.state, float), np.asarray(prop.stm, float)
+        extra_res, extra_jac = conditions(x0, t, amp)
+        # every row is a relative displacement (units of amp), so one tolerance fits all
+        res = np.concatenate([(xt - x0) / amp, np.atleast_1d(extra_res)])
+        jmat = np.vstack([np.column_stack([phi - np.eye(4), cr3bp.acceleration(xt, mu)]) / amp,
+                          np.atleast_2d(extra_jac)])
+        if not free_period:
+            jmat = jmat[:, :4]
+        norm = float(np.linalg.norm(res))
+        residuals.append(norm)
+        if not math.isfinite(norm):
+            raise failure(f"the correction diverged (non-finite residual after {iterations} "
+                          "iterations)", norm)
+        # below what the integration resolves (about rtol |X| absolute) a smaller relative
+        # residual is noise, so for small orbits the threshold rises to that floor
+        if norm <= max(tol, _NOISE_FACTOR * rtol * np.linalg.norm(x0) / amp):
+            break
+        if iterations >= max_iterations:
+            raise failure(f"differential correction did not converge in {max_iterations} "
+                          f"iterations (scaled residual {norm:.3g} > tol {tol:g})", norm)
+        if len(residuals) > 4 and norm > 1e3 * min(residuals):
+            raise failure(f"differential correction diverged (scaled residual grew from "
+                          f"{min(residuals):.3g} to {norm:.3g} in {iterations} iterations)", norm)
+        step = np.linalg.lstsq(jmat, -res, rcond=None)[0]
+        x0 = x0 + step[:4]
+        if free_period:
+            t = t + step[4]
+            if not t > 0.0:
+                raise failure(f"differential correction drove the period to {t:.3g} <= 0", norm)
+        iterations += 1
+
+    _check_not_multiple(x0, t, mu, amp, rtol, atol, iterations, residuals[-1])
+    return PeriodicOrbit(
+        state=x0, period=float(t), jacobi_constant=float(cr3bp.jacobi_constant(x0, mu)),
+        closure_error=float(np.linalg.norm(xt - x0) / amp), iterations=iterations,
+        monodromy=phi, monodromy_eigenvalues=_sorted_eigenvalues(phi), mass_ratio=mu,
+        residuals=tuple(residuals))
+
+
+def _check_not_multiple(x0, t, mu, amp, rtol, atol, iterations, residual):
+    """Raise if the orbit already closes at T/k (k = 2.._MAX_MULTIPLE): T is then a multiple."""
+    ks = np.arange(_MAX_MULTIPLE, 1, -1)
+    prop = integrate.propagate(x0, t, mu, rtol=rtol, atol=atol, times=t / ks)
+    gaps = np.linalg.norm(np.asarray(prop.trajectory) - x0, axis=1) / amp
+    hits = ks[gaps < _MULTIPLE_TOLERANCE]
+    if hits.size:
+        k = int(hits.max())
+        raise NumericalFailure(
+            f"the correction converged onto a {k}-fold multiple of a periodic orbit of period "
+            f"{t / k:.12g} (asked for period near {t:.12g}); correct with period {t / k:.12g}",
+            state=x0.copy(), period=t, iterations=iterations, residual=residual, multiple=k,
+            minimal_period=t / k)

@@ -1,0 +1,76 @@
+"""Plots of the ``orbits`` package (matplotlib is imported only inside the functions, Agg backend).
+
+Every plot is in the synodic barycentric frame, nondimensional units (see :mod:`orbits.cr3bp`).
+"""
+
+import os
+import tempfile
+
+import numpy as np
+
+
+def plot_family(family, path, samples=400, dpi=120):
+    """Draw a family: members in the synodic plane around L4, and period against Jacobi constant.
+
+    Parameters
+    ----------
+    family : orbits.continuation.Family
+    path : str or os.PathLike
+        PNG file to write (atomically: temporary file in the same directory, then ``os.replace``).
+    samples : int
+        Points per drawn orbit.
+    dpi : int
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from . import cr3bp, integrate
+
+    mu = family.mass_ratio
+    l4 = cr3bp.l4_position(mu)
+    fig = Figure(figsize=(11.0, 5.0))
+    FigureCanvasAgg(fig)
+    ax_orb, ax_tc = fig.subplots(1, 2)
+    n = len(family.members)
+    colours = [(0.1 + 0.8 * k / max(n - 1, 1), 0.2, 0.9 - 0.8 * k / max(n - 1, 1)) for k in range(n)]
+    for member, colour in zip(family.members, colours):
+        times = np.linspace(0.0, member.period, samples)
+        traj = np.asarray(integrate.propagate(member.state, member.period, mu, times=times).trajectory)
+        ax_orb.plot(traj[:, 0], traj[:, 1], color=colour, lw=0.8)
+    ax_orb.plot(*l4, "k+", ms=10, label="L4")
+    ax_orb.plot(-mu, 0.0, "o", color="tab:blue", ms=6, label="primary")
+    ax_orb.plot(1.0 - mu, 0.0, "o", color="tab:gray", ms=4, label="secondary")
+    ax_orb.set_aspect("equal", adjustable="datalim")
+    ax_orb.set_xlabel("x (synodic)")
+    ax_orb.set_ylabel("y (synodic)")
+    ax_orb.set_title(f"{family.family}-period family about L4, mu = {mu:.6g}")
+    ax_orb.legend(loc="best", fontsize=8)
+
+    ax_tc.plot(family.jacobi_constants, family.periods, ".-", color="tab:blue")
+    ax_tc.plot(family.jacobi_constants[-1], family.periods[-1], "o", mfc="none", color="tab:red",
+               label=f"stop: {family.stop_kind}")
+    ax_tc.set_xlabel("Jacobi constant C")
+    ax_tc.set_ylabel("period T (synodic time units)")
+    ax_tc.set_title("period against Jacobi constant")
+    ax_tc.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+
+    path = os.fspath(path)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png",
+                               dir=os.path.dirname(os.path.abspath(path)))
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=dpi)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
