@@ -17,6 +17,8 @@ from . import cr3bp
 from .errors import NumericalFailure
 
 DEFAULT_SYSTEM = "earth-moon"
+#: Closure error above which the l4 command warns that the series orbit is poor.
+CLOSURE_WARNING = 1e-4
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -391,6 +393,104 @@ def _add_family(sub):
     p.set_defaults(func=handler)
 
 
+def _add_l4(sub):
+    """``orbits l4``: an L4 periodic orbit from the polynomial-relation series."""
+    p = sub.add_parser(
+        "l4",
+        help="L4 periodic orbit from the polynomial-relation series (the main job)",
+        description="Build the invariant polynomial relations eta = F1(xi, xi'), eta' = F2(xi, "
+                    "xi') of an L4 mode to total degree ORDER, reduce the motion to the 1-DOF "
+                    "equation xi'' = g(xi, xi'), solve it by Lindstedt-Poincare to eps^ORDER and "
+                    "rebuild the orbit.  xi is the master principal-axis coordinate about L4 and "
+                    "eps its first-harmonic amplitude (nondimensional length).  The output state is "
+                    "in the synodic barycentric frame, nondimensional (primaries at (-mu, 0) and "
+                    "(1-mu, 0), distance 1, mean motion 1), at phase 0 (maximum of the first "
+                    "harmonic of xi).  The closure error |X(T) - X0| / |X0 - X_L4| over one period "
+                    "is always computed with the numba DOP853 integrator; --correct also corrects "
+                    "the orbit to the true periodic orbit at the same Jacobi constant and reports "
+                    "the relative period and state errors.",
+    )
+    add_mass_ratio(p)
+    p.add_argument("--family", choices=cr3bp.FAMILIES, default="long",
+                   help="long- or short-period family of L4 (default long)")
+    p.add_argument("--order", type=positive_int("--order"), default=9,
+                   help="order N >= 1 of relations, reduced equation and series (default 9)")
+    p.add_argument("--amplitude", type=finite_float("--amplitude", low=0.0, low_open=True),
+                   default=0.02, metavar="EPS",
+                   help="first-harmonic amplitude eps > 0 of the master coordinate, "
+                        "nondimensional length (default 0.02)")
+    p.add_argument("--master", choices=cr3bp.MASTER_AXES, default="tangential",
+                   help="principal axis used as master coordinate xi (default tangential: the "
+                        "larger excursion in both families, so the series converges further)")
+    p.add_argument("--correct", action="store_true",
+                   help="also correct to the true periodic orbit and report period_error "
+                        "(T - T_true)/T_true and state_error |X - X_true|/|X_true - X_L4|")
+    p.add_argument("--samples", type=positive_int("--samples", low=2), metavar="N",
+                   help="also report N states equally spaced in phase along the series orbit")
+    p.add_argument("--rtol", type=finite_float("--rtol", low=0.0, low_open=True), default=1e-13,
+                   help="integrator relative tolerance for closure and correction (default 1e-13)")
+    p.add_argument("--atol", type=finite_float("--atol", low=0.0, low_open=True), default=1e-13,
+                   help="integrator absolute tolerance (default 1e-13)")
+    add_json(p)
+
+    def handler(args):
+        from .periodic import verify_orbit
+        from .series import build_model
+
+        mu = mass_ratio_of(args, l4=True)
+        model = build_model(mu, args.family, args.order, args.master)
+        orbit = model.orbit(args.amplitude, samples=args.samples or 0)
+        check = verify_orbit(orbit.state, orbit.period, mu, correct=args.correct,
+                             rtol=args.rtol, atol=args.atol)
+        warnings = list(orbit.warnings)
+        if check.closure_error > CLOSURE_WARNING:
+            warnings.append(f"closure error {check.closure_error:.2e} > {CLOSURE_WARNING:g}: the "
+                            "series orbit is far from periodic; lower the amplitude or raise "
+                            "the order")
+        rel = model.relations
+        payload = {
+            "mass_ratio": mu, "family": args.family, "order": args.order,
+            "amplitude": args.amplitude, "master": args.master,
+            "frequency": orbit.frequency, "period": orbit.period, "frame": "synodic",
+            "state": orbit.state, "jacobi_constant": orbit.jacobi_constant,
+            "closure_error": check.closure_error, "warnings": warnings,
+            "radius_of_convergence": model.radius_of_convergence,
+            "small_divisor": None if math.isinf(rel.small_divisor) else rel.small_divisor,
+            "sine_residual": model.series.relative_sine_residual(),
+            "frequencies": model.series.frequencies,
+            "reduced_equation": {
+                "form": "xi'' = sum_ij c_ij xi^i xi'^j (xi' = d xi/dt, synodic time)",
+                "paper": rel.paper_coefficients(),
+                "terms": [[i, j, c] for (i, j), c in rel.reduced_coefficients().items()],
+            },
+        }
+        if args.correct:
+            payload.update(period_error=check.period_error, state_error=check.state_error,
+                           true_period=check.true_orbit.period, true_state=check.true_orbit.state)
+        if args.samples:
+            payload.update(phases=orbit.phases, trajectory=orbit.trajectory)
+        paper = rel.paper_coefficients()
+        summary = [
+            f"L4 {args.family}-period orbit, mu = {mu!r}, order {args.order}, "
+            f"amplitude {args.amplitude:g} ({args.master} master)",
+            "state (x, y, vx, vy) = " + " ".join(f"{v:.16g}" for v in orbit.state),
+            f"period {orbit.period:.15g}, frequency {orbit.frequency:.15g}, "
+            f"Jacobi constant {orbit.jacobi_constant:.15g}",
+            f"closure error {check.closure_error:.3e}; estimated radius of convergence "
+            f"{model.radius_of_convergence:.3g}",
+            "reduced equation (degree <= 3): u'' + S1 u = S2 u^2 + S3 v^2 + S4 u v^2 + S5 u^3 "
+            "+ c_uv u v + c_uuv u^2 v + c_vvv v^3",
+            "  " + ", ".join(f"{k} = {v:.10g}" for k, v in paper.items()),
+        ]
+        if args.correct:
+            summary.append(f"against the true orbit: period error {check.period_error:.3e}, "
+                           f"state error {check.state_error:.3e} (relative)")
+        emit(args, payload, summary)
+        return 0
+
+    p.set_defaults(func=handler)
+
+
 def build_parser():
     parser = OneLineParser(
         prog="orbits",
@@ -399,7 +499,8 @@ def build_parser():
                     "(x, y, vx, vy) with the primaries at (-mu, 0) and (1-mu, 0).",
     )
     sub = parser.add_subparsers(metavar="COMMAND", parser_class=OneLineParser)
-    # one line per command: each _add_* function below defines its options and handler
+    # one line per command: each _add_* function above defines its options and handler
+    _add_l4(sub)
     _add_propagate(sub)
     _add_correct(sub)
     _add_family(sub)

@@ -32,14 +32,12 @@ well.  A different family is never entered silently.
 """
 
 from dataclasses import dataclass, field
-import importlib.metadata
 import math
-import os
-import tempfile
 
 import numpy as np
 
 from . import cr3bp
+from . import files
 from . import integrate
 from .errors import InputError, NumericalFailure
 from . import periodic
@@ -572,13 +570,6 @@ def _format_row(index, member):
                     + [str(member.iterations), repr(float(member.arclength))])
 
 
-def _version():
-    try:
-        return importlib.metadata.version("l4orbits")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown"
-
-
 def write_family_csv(family, path, command=None):
     """Write a family to CSV atomically, with ``#`` provenance lines.
 
@@ -598,11 +589,9 @@ def write_family_csv(family, path, command=None):
     closure_error, stability_index, rotation_number, the four monodromy eigenvalues as
     real/imaginary parts, iterations and arclength.
     """
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
     params = ", ".join(f"{k}={v}" for k, v in family.parameters.items())
     header = [
-        f"# l4orbits {_version()} periodic-orbit family about L4 (orbits.continuation)",
+        f"# l4orbits {files.package_version()} periodic-orbit family about L4 (orbits.continuation)",
         f"# command: {command if command is not None else 'orbits.continuation.follow_family'}",
         f"# parameters: {params}",
         f"# frame: synodic barycentric, nondimensional; mass_ratio={family.mass_ratio!r}, "
@@ -610,22 +599,9 @@ def write_family_csv(family, path, command=None):
         f"# stop: {family.stop_kind}: {family.stop_reason}",
         ",".join(CSV_COLUMNS),
     ]
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".csv", dir=directory)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write("\n".join(header) + "\n")
-            for i, member in enumerate(family.members):
-                fh.write(_format_row(i, member) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    # rows are formatted before anything is opened; the write itself is atomic
+    rows = [_format_row(i, member) for i, member in enumerate(family.members)]
+    return files.atomic_write_text(path, "\n".join(header + rows) + "\n")
 
 
 def family_summary(family):

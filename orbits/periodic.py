@@ -222,7 +222,7 @@ def _sorted_eigenvalues(monodromy):
 
 
 def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None, tol=1e-11,
-                  max_iterations=25, rtol=1e-13, atol=1e-13, reference=None):
+                  max_iterations=25, rtol=1e-13, atol=1e-13, reference=None, min_iterations=0):
     """Correct a guess into a periodic orbit by differential correction (Gauss-Newton).
 
     Parameters
@@ -252,6 +252,10 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
         Tolerances of the variational integration (:func:`orbits.integrate.propagate_stm`).
     reference : array_like (4,), optional
         State defining the phase condition's Poincare section (default: the guess).
+    min_iterations : int
+        Newton updates applied even when the guess already meets ``tol``: a guess that is
+        good to 1e-12 still differs from the true orbit, and measuring that difference needs
+        the orbit resolved to the integration's accuracy.
 
     Returns
     -------
@@ -303,11 +307,13 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
         return np.array(rows), np.array(grads)
 
     return newton_periodic(x0, t, mu, conditions, free_period=(fix == "jacobi"), tol=tol,
-                           max_iterations=max_iterations, rtol=rtol, atol=atol)
+                           max_iterations=max_iterations, rtol=rtol, atol=atol,
+                           min_iterations=min_iterations)
 
 
 def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol=1e-11,
-                    max_iterations=25, rtol=1e-13, atol=1e-13, collapse_distance=None):
+                    max_iterations=25, rtol=1e-13, atol=1e-13, collapse_distance=None,
+                    min_iterations=0):
     """Gauss-Newton solve of ``X(T) - X0 = 0`` plus extra scalar conditions (building block).
 
     Parameters
@@ -321,6 +327,8 @@ def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol
         Whether T is an unknown.
     collapse_distance : float, optional
         Raise once ``|X0 - X_L4|`` falls below it (default 1e-3 of the guess's distance).
+    min_iterations : int
+        Updates applied even when the residual already meets the threshold.
 
     Returns
     -------
@@ -366,7 +374,8 @@ def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol
                           "iterations)", norm)
         # below what the integration resolves (about rtol |X| absolute) a smaller relative
         # residual is noise, so for small orbits the threshold rises to that floor
-        if norm <= max(tol, _NOISE_FACTOR * rtol * np.linalg.norm(x0) / amp):
+        if (norm <= max(tol, _NOISE_FACTOR * rtol * np.linalg.norm(x0) / amp)
+                and iterations >= min_iterations):
             break
         if iterations >= max_iterations:
             raise failure(f"differential correction did not converge in {max_iterations} "
@@ -403,3 +412,46 @@ def _check_not_multiple(x0, t, mu, amp, rtol, atol, iterations, residual):
             f"{t / k:.12g} (asked for period near {t:.12g}); correct with period {t / k:.12g}",
             state=x0.copy(), period=t, iterations=iterations, residual=residual, multiple=k,
             minimal_period=t / k)
+
+
+@dataclass(frozen=True)
+class Verification:
+    """How well an approximate orbit (e.g. from the series) matches the true one.
+
+    Attributes
+    ----------
+    closure_error : float
+        Relative closure ``|X(T) - X0| / |X0 - X_L4|`` of the approximate state over its period.
+    period_error : float or None
+        Relative period error ``(T_approx - T_true) / T_true`` against the true orbit at the
+        same Jacobi constant through the same Poincare section; None without correction.
+    state_error : float or None
+        Relative state error ``|X_approx - X_true| / |X_true - X_L4|`` on that section (the
+        same scaling as the closure error); None without correction.
+    true_orbit : PeriodicOrbit or None
+    """
+
+    closure_error: float
+    period_error: float = None
+    state_error: float = None
+    true_orbit: PeriodicOrbit = None
+
+
+def verify_orbit(state, period, mass_ratio, correct=False, rtol=1e-13, atol=1e-13):
+    """Closure of an approximate periodic orbit and, with ``correct``, its error against the
+    true orbit (differential correction at the same Jacobi constant, phase section through
+    ``state``).
+
+    Raises
+    ------
+    NumericalFailure
+        If the integration or the correction fails.
+    """
+    closure = closure_error(state, period, mass_ratio, rtol=rtol, atol=atol)
+    if not correct:
+        return Verification(closure)
+    true = correct_orbit(state, period, mass_ratio, fix="jacobi", rtol=rtol, atol=atol,
+                         min_iterations=2)
+    distance = np.linalg.norm(true.state - cr3bp.l4_state(true.mass_ratio))
+    return Verification(closure, float((period - true.period) / true.period),
+                        float(np.linalg.norm(np.asarray(state) - true.state) / distance), true)

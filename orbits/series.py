@@ -224,7 +224,7 @@ def build_model(mass_ratio, family="long", order=9, master="tangential"):
     >>> model = build_model(0.012150585609624, "long", order=9)
     >>> orbit = model.orbit(0.02)
     >>> round(orbit.period, 6)
-    21.078...
+    21.070559
     """
     mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
     cr3bp.check_family(family)

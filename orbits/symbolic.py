@@ -24,24 +24,31 @@ def _graded_part(expr, degree, t=sp.Symbol("t")):
     return sp.expand(scaled.coeff(t, degree))
 
 
+def _form(prefix, degree):
+    coeffs = [sp.Symbol(f"{prefix}{degree}_{j}") for j in range(degree + 1)]
+    return coeffs, sum(c * U ** (degree - j) * V ** j for j, c in enumerate(coeffs))
+
+
 @lru_cache(maxsize=1)
 def third_order_relations():
     """Symbolic F1, F2 and g to degree 3.
 
+    ``F1 = a v + sum_{n=2,3} sum_j p{n}_j u^(n-j) v^j`` and ``F2 = -omega^2 a u + sum q{n}_j ...``
+    with ``a = (omega^2 - k1) / (2 omega^2)`` (the linear ratio eta = a xi').
+
     Returns
     -------
     dict
-        ``{"F1": expr, "F2": expr, "g": expr}`` polynomials in ``u = xi``, ``v = xi'`` whose
-        coefficients are rational functions of k1, k2, omega, a (= (omega^2 - k1)/(2 omega^2),
-        the linear ratio eta = a xi'), alpha_ij and beta_ij.
+        ``"F1"``, ``"F2"``, ``"g"``: polynomials in ``u = xi``, ``v = xi'`` with the symbols
+        p{n}_j, q{n}_j as coefficients; ``"coefficients"``: ``{symbol: expr}`` giving each p, q in
+        closed form, degree 2 in k1, k2, omega, a, alpha_ij, beta_ij, degree 3 in those and
+        the degree-2 p, q (nesting keeps the formulas short enough to read).
     """
-    f1 = A * V
-    f2 = -W ** 2 * A * U
+    f1, f2 = A * V, -W ** 2 * A * U
+    closed = {}
     for degree in (2, 3):
-        p = [sp.Symbol(f"p{degree}_{j}") for j in range(degree + 1)]
-        q = [sp.Symbol(f"q{degree}_{j}") for j in range(degree + 1)]
-        form_p = sum(c * U ** (degree - j) * V ** j for j, c in enumerate(p))
-        form_q = sum(c * U ** (degree - j) * V ** j for j, c in enumerate(q))
+        p, form_p = _form("p", degree)
+        q, form_q = _form("q", degree)
         # N1, N2 start at degree 2, so at degree n they see F1 only below degree n
         n1 = sum(c * U ** i * f1 ** j for (i, j), c in ALPHA.items())
         n2 = sum(c * U ** i * f1 ** j for (i, j), c in BETA.items())
@@ -54,12 +61,11 @@ def third_order_relations():
             part = sp.Poly(_graded_part(r, degree), U, V)
             equations += [part.coeff_monomial(U ** (degree - j) * V ** j) for j in range(degree + 1)]
         matrix, rhs = sp.linear_eq_to_matrix(equations, p + q)
-        solution = dict(zip(p + q, matrix.LUsolve(rhs)))
-        f1 = trial1.subs(solution)
-        f2 = trial2.subs(solution)
+        closed.update(zip(p + q, matrix.LUsolve(rhs)))
+        f1, f2 = trial1, trial2
     n1 = sum(c * U ** i * f1 ** j for (i, j), c in ALPHA.items())
     g = sum(_graded_part(2 * f2 - K1 * U + n1, d) for d in (1, 2, 3))
-    return {"F1": sp.expand(f1), "F2": sp.expand(f2), "g": g}
+    return {"F1": f1, "F2": f2, "g": g, "coefficients": closed}
 
 
 def substitute(expansion, family):
@@ -90,7 +96,10 @@ def third_order_numeric(expansion, family):
         ``{"F1": {(i, j): float}, "F2": ..., "g": ...}``.
     """
     values = substitute(expansion, family)
-    out = {}
-    for name, expr in third_order_relations().items():
-        out[name] = {m: float(c.xreplace(values)) for m, c in coefficient_table(expr).items()}
-    return out
+    sym = third_order_relations()
+    for degree in (2, 3):  # degree-3 closed forms contain the degree-2 coefficients
+        for name, expr in sym["coefficients"].items():
+            if name.name[1] == str(degree):
+                values[name] = float(expr.xreplace(values))
+    return {name: {m: float(c.xreplace(values)) for m, c in coefficient_table(sym[name]).items()}
+            for name in ("F1", "F2", "g")}

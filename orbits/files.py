@@ -1,0 +1,75 @@
+"""Generated files: atomic writes and ``#`` provenance headers.
+
+Every table and plot the package writes goes through :func:`atomic_write_bytes` (or
+:func:`atomic_write_text`): the content goes to a temporary file in the target directory, is
+flushed to disk and moved into place with ``os.replace``, so an interrupted run never leaves a
+half-written file at the target path (an existing file stays as it was).
+"""
+
+import importlib.metadata
+import os
+import tempfile
+
+
+def package_version():
+    """Installed version of ``l4orbits`` ('unknown' when running from an uninstalled tree)."""
+    try:
+        return importlib.metadata.version("l4orbits")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def atomic_write_bytes(path, data):
+    """Write ``data`` (bytes) to ``path`` atomically and return the path as a str.
+
+    The temporary file (``.tmp-*`` in the target directory, so that the rename stays on one
+    file system) is removed again if anything fails before the rename.
+    """
+    path = os.fspath(path)
+    suffix = os.path.splitext(path)[1]
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=suffix,
+                               dir=os.path.dirname(os.path.abspath(path)))
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def atomic_write_text(path, text):
+    """Write ``text`` (UTF-8, newlines as given) to ``path`` atomically; see
+    :func:`atomic_write_bytes`."""
+    return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def provenance_header(title, command, parameters, extra=()):
+    """``#`` comment lines: package version and title, command, parameters, extra lines.
+
+    Parameters
+    ----------
+    title : str
+        What the file holds (and which module wrote it).
+    command : str
+        The command line or function call that produced it.
+    parameters : dict
+        Written as ``key=value`` pairs.
+    extra : iterable of str
+        Further lines (frame, units, column meanings, ...).
+
+    Returns
+    -------
+    list of str
+        Lines without trailing newlines, each starting with ``#``.
+    """
+    params = ", ".join(f"{k}={v}" for k, v in parameters.items())
+    lines = [f"l4orbits {package_version()} {title}", f"command: {command}",
+             f"parameters: {params}", *extra]
+    return ["# " + line.replace("\n", " ") for line in lines]

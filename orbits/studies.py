@@ -1,0 +1,387 @@
+"""Order-convergence studies of the L4 series on any ``concurrent.futures.Executor``.
+
+:func:`convergence_sweep` evaluates the Lindstedt-Poincare series of :mod:`orbits.series` for
+every (mass ratio, family, order, amplitude) case and measures it with the numba integrator
+(:func:`orbits.periodic.verify_orbit`): the relative closure of the series orbit over its own
+period and, with ``correct=True``, its period and state errors against the true periodic orbit
+at the same Jacobi constant.  The result is one row per case in a numpy structured array
+(:data:`ROW_DTYPE`), so sweeps over several mass ratios concatenate or run in one call.
+
+Where the work runs
+-------------------
+The series model is built once per (mass ratio, family, order) in the calling process (a few
+milliseconds); the cases ``(model, amplitude)`` are then submitted to the executor, so the
+model is pickled to the workers rather than rebuilt per amplitude.  Any executor works:
+
+* ``executor=None``: serially in the calling process;
+* :func:`process_pool` (``orbits convergence --workers N``): a local process pool with the
+  "spawn" start method -- numba's OpenMP threading layer is not fork-safe;
+* a dask.distributed cluster, when one machine is not enough::
+
+      from dask.distributed import Client
+      with Client("scheduler-address:8786") as client:
+          rows = convergence_sweep(mu, "long", orders, amplitudes, correct=True,
+                                   executor=client.get_executor())
+
+  The workers need ``l4orbits`` installed (the same version as the caller).
+
+Results do not depend on the executor: every case is a deterministic function of (model,
+amplitude), and rows come back in case order, not completion order.
+
+Failures
+--------
+A case that fails numerically -- an amplitude far past the series' radius of convergence
+(:meth:`orbits.series.L4Model.check_amplitude`), an integration or correction failure, a model
+that cannot be built (internal resonance) -- becomes a row with ``status`` 'failed', the stage
+and the message in ``message`` and NaN in what was not reached; the sweep goes on.  Warnings
+(amplitude past the estimated radius, small divisors) are kept in ``warnings``.  Bad input
+raises :class:`orbits.errors.InputError` before any work starts.
+"""
+
+import concurrent.futures
+import csv
+import io
+import math
+import multiprocessing
+import sys
+import time
+
+import numpy as np
+
+from . import cr3bp, files
+from .errors import InputError, NumericalFailure
+from .periodic import verify_orbit
+from .series import build_model
+
+#: Columns of a sweep row.  Times in seconds, frame synodic barycentric, nondimensional units.
+#:
+#: mass_ratio, family, master, order, amplitude (eps, first-harmonic amplitude of the master
+#: coordinate), radius_of_convergence (estimate in eps), frequency and period of the series
+#: orbit (synodic units), jacobi_constant of its state, closure_error
+#: ``|X(T) - X0| / |X0 - X_L4|``, period_error ``(T_series - T_true) / T_true`` and state_error
+#: ``|X_series - X_true| / |X_true - X_L4|`` against the true orbit at the same Jacobi constant
+#: (NaN without ``correct``), true_period, build_time of the model (shared by its rows),
+#: evaluation_time of the series orbit, verification_time of integration and correction,
+#: status ('ok' or 'failed'), message (the failure), warnings ('; '-joined).
+FIELDS = (
+    ("mass_ratio", "f8"), ("family", "U5"), ("master", "U10"), ("order", "i8"),
+    ("amplitude", "f8"), ("radius_of_convergence", "f8"), ("frequency", "f8"), ("period", "f8"),
+    ("jacobi_constant", "f8"), ("closure_error", "f8"), ("period_error", "f8"),
+    ("state_error", "f8"), ("true_period", "f8"), ("build_time", "f8"),
+    ("evaluation_time", "f8"), ("verification_time", "f8"), ("status", "U6"),
+    ("message", "O"), ("warnings", "O"),
+)
+#: dtype of the rows returned by :func:`convergence_sweep` (message, warnings: Python str).
+ROW_DTYPE = np.dtype(list(FIELDS))
+COLUMNS = tuple(name for name, _ in FIELDS)
+_TEXT = {"family", "master", "status", "message", "warnings"}
+
+
+def process_pool(workers):
+    """A ``ProcessPoolExecutor`` of ``workers`` processes started with "spawn" (numba's OpenMP
+    threading layer is not fork-safe).  Use it as a context manager."""
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise InputError(f"workers must be an integer >= 1, got {workers!r}")
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"))
+
+
+def _as_list(name, value, kinds):
+    items = [value] if isinstance(value, kinds) else list(np.atleast_1d(np.asarray(value, object)))
+    if not items:
+        raise InputError(f"{name} needs at least one value")
+    return items
+
+
+def _check_orders(orders):
+    out = []
+    for order in _as_list("orders", orders, (int, np.integer)):
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
+            raise InputError(f"orders must be integers >= 1, got {order!r}")
+        out.append(int(order))
+    return out
+
+
+def _check_amplitudes(amplitudes):
+    out = []
+    for amp in _as_list("amplitudes", amplitudes, (int, float, np.number)):
+        try:
+            val = float(amp)
+        except (TypeError, ValueError):
+            raise InputError(f"amplitudes must be numbers > 0, got {amp!r}") from None
+        if not math.isfinite(val) or val <= 0.0:
+            raise InputError(f"amplitudes must be finite and > 0, got {amp!r}")
+        out.append(val)
+    return out
+
+
+def _empty_row():
+    """What a case fills in, NaN until reached."""
+    return dict(frequency=math.nan, period=math.nan, jacobi_constant=math.nan,
+                closure_error=math.nan, period_error=math.nan, state_error=math.nan,
+                true_period=math.nan, evaluation_time=math.nan, verification_time=math.nan,
+                status="ok", message="", warnings="")
+
+
+def _run_case(model, amplitude, correct, rtol, atol):
+    """One case: series orbit at ``amplitude`` and its verification (runs on a worker)."""
+    row = _empty_row()
+    start = time.perf_counter()
+    try:
+        orbit = model.orbit(amplitude)
+    except NumericalFailure as exc:
+        row.update(evaluation_time=time.perf_counter() - start, status="failed",
+                   message=f"series: {exc}")
+        return row
+    row.update(evaluation_time=time.perf_counter() - start, frequency=orbit.frequency,
+               period=orbit.period, jacobi_constant=orbit.jacobi_constant,
+               warnings="; ".join(orbit.warnings))
+    start = time.perf_counter()
+    try:
+        check = verify_orbit(orbit.state, orbit.period, model.mass_ratio, correct=correct,
+                             rtol=rtol, atol=atol)
+        row["closure_error"] = check.closure_error
+        if correct:
+            row.update(period_error=check.period_error, state_error=check.state_error,
+                       true_period=check.true_orbit.period)
+    except NumericalFailure as exc:
+        stage = "correction" if correct else "integration"
+        if correct:  # keep the closure when only the correction failed
+            try:
+                row["closure_error"] = verify_orbit(orbit.state, orbit.period, model.mass_ratio,
+                                                    rtol=rtol, atol=atol).closure_error
+            except NumericalFailure:
+                stage = "integration"
+        row.update(status="failed", message=f"{stage}: {exc}")
+    row["verification_time"] = time.perf_counter() - start
+    return row
+
+
+def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, executor=None,
+                      master="tangential", rtol=1e-13, atol=1e-13, progress=None):
+    """Run every (mass ratio, family, order, amplitude) case of the series and measure it.
+
+    Parameters
+    ----------
+    mass_ratio : float or sequence of float
+        0 < mu < Routh's value 0.0385209 (L4 linearly stable).
+    family : {'long', 'short'} or sequence of them
+    orders : int or sequence of int
+        Series orders N >= 1 (relations and reduced equation to degree N, series to eps^N).
+    amplitudes : float or sequence of float
+        eps > 0, first-harmonic amplitude of the master coordinate (nondimensional length).
+    correct : bool
+        Also correct each series orbit into the true orbit at the same Jacobi constant and
+        record ``period_error``, ``state_error`` and ``true_period`` (otherwise NaN).
+    executor : concurrent.futures.Executor, optional
+        Where the cases run (see the module docs): None for serially in this process,
+        :func:`process_pool` for local processes, ``Client.get_executor()`` for dask.
+    master : {'tangential', 'radial'}
+        Master axis of the series (see :func:`orbits.series.build_model`).
+    rtol, atol : float
+        Integrator tolerances of the verification.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each finished case (in this process).
+
+    Returns
+    -------
+    ndarray of :data:`ROW_DTYPE`
+        One row per case, ordered by mass ratio, family, order, amplitude as given.  Failed
+        cases have ``status`` 'failed', the reason in ``message`` and NaN where nothing was
+        reached.
+
+    Raises
+    ------
+    InputError
+        Bad parameters (before any work).
+
+    Examples
+    --------
+    >>> rows = convergence_sweep(0.012150585609624, "short", [1, 3, 5], [0.01, 0.05])
+    >>> rows["closure_error"].reshape(3, 2)[:, 0] < [1e-1, 1e-5, 1e-8]
+    array([ True,  True,  True])
+    """
+    mus = [cr3bp.check_mass_ratio(mu, l4=True)
+           for mu in _as_list("mass_ratio", mass_ratio, (int, float, np.number))]
+    families = _as_list("family", family, str)
+    for fam in families:
+        cr3bp.check_family(fam)
+    cr3bp.check_master(master)
+    orders = _check_orders(orders)
+    amps = _check_amplitudes(amplitudes)
+    for name, tol in (("rtol", rtol), ("atol", atol)):
+        if not (isinstance(tol, (int, float, np.floating)) and math.isfinite(tol) and tol > 0):
+            raise InputError(f"{name} must be finite and > 0, got {tol!r}")
+    if executor is not None and not isinstance(executor, concurrent.futures.Executor):
+        raise InputError(f"executor must be a concurrent.futures.Executor, got {executor!r}")
+
+    rows = np.zeros(len(mus) * len(families) * len(orders) * len(amps), dtype=ROW_DTYPE)
+    total, done = len(rows), 0
+    pending = []  # (row index, model, amplitude)
+    k = 0
+    for mu in mus:
+        for fam in families:
+            for order in orders:
+                start = time.perf_counter()
+                try:
+                    model, failure = build_model(mu, fam, order, master), None
+                except NumericalFailure as exc:
+                    model, failure = None, exc
+                build_time = time.perf_counter() - start
+                for amp in amps:
+                    row = rows[k]
+                    row["mass_ratio"], row["family"], row["master"] = mu, fam, master
+                    row["order"], row["amplitude"], row["build_time"] = order, amp, build_time
+                    if model is None:
+                        _fill(row, _failed_build(failure))
+                        done += 1
+                    else:
+                        row["radius_of_convergence"] = model.radius_of_convergence
+                        pending.append((k, model, amp))
+                    k += 1
+    if progress and done:
+        progress(done, total)
+
+    if executor is None:
+        for k, model, amp in pending:
+            _fill(rows[k], _run_case(model, amp, correct, rtol, atol))
+            done += 1
+            if progress:
+                progress(done, total)
+        return rows
+    futures = {executor.submit(_run_case, model, amp, correct, rtol, atol): k
+               for k, model, amp in pending}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            _fill(rows[futures[future]], future.result())
+            done += 1
+            if progress:
+                progress(done, total)
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
+    return rows
+
+
+def _failed_build(exc):
+    row = _empty_row()
+    row.update(radius_of_convergence=math.nan, status="failed", message=f"build: {exc}")
+    return row
+
+
+def _fill(row, values):
+    for name, value in values.items():
+        row[name] = value
+
+
+# ---------------------------------------------------------------------------------------------
+# CSV
+
+
+def _format(name, value):
+    if name in _TEXT:
+        return str(value)
+    if name == "order":
+        return str(int(value))
+    return repr(float(value))
+
+
+def convergence_csv_text(rows, command=None, parameters=None):
+    """The CSV text of sweep rows: ``#`` provenance lines, the column line, one line per row.
+
+    Floats are written with ``repr`` (round-trip exact, 'nan' for missing values); text fields
+    are quoted by the ``csv`` module when they hold commas or quotes.
+    """
+    rows = np.asarray(rows)
+    if rows.dtype.names is None or set(rows.dtype.names) != set(COLUMNS):
+        raise InputError("rows must be a structured array of orbits.studies.ROW_DTYPE")
+    buf = io.StringIO()
+    for line in files.provenance_header(
+            "order-convergence study of the L4 series (orbits.studies)",
+            command if command is not None else "orbits.studies.convergence_sweep",
+            parameters or {},
+            ["frame: synodic barycentric, nondimensional (times in seconds for *_time)",
+             "closure_error = |X(T) - X0| / |X0 - X_L4| of the series orbit over its period; "
+             "period_error = (T_series - T_true) / T_true and state_error = "
+             "|X_series - X_true| / |X_true - X_L4| against the true orbit at the same Jacobi "
+             "constant (nan without --correct); status ok|failed with the reason in message"]):
+        buf.write(line + "\n")
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for row in rows:
+        writer.writerow([_format(name, row[name]) for name in COLUMNS])
+    return buf.getvalue()
+
+
+def write_convergence_csv(rows, path, command=None, parameters=None):
+    """Write sweep rows to CSV atomically (see :func:`convergence_csv_text` for the layout).
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    return files.atomic_write_text(path, convergence_csv_text(rows, command, parameters))
+
+
+def read_convergence_csv(path):
+    """Read a CSV written by :func:`write_convergence_csv` back into a :data:`ROW_DTYPE` array."""
+    with open(path, newline="") as fh:
+        lines = [line for line in fh if not line.startswith("#")]
+    records = list(csv.reader(lines))
+    names, body = records[0], records[1:]
+    if tuple(names) != COLUMNS:
+        raise InputError(f"{path} is not a convergence table (columns {names})")
+    rows = np.zeros(len(body), dtype=ROW_DTYPE)
+    for row, record in zip(rows, body):
+        for name, text in zip(names, record):
+            row[name] = text if name in _TEXT else (int(text) if name == "order" else float(text))
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# progress
+
+
+class ProgressBar:
+    """A one-line progress bar on a terminal stream, as a ``progress(done, total)`` callback.
+
+    Silent when ``quiet``, when the stream is not a terminal, and until ``delay`` seconds have
+    passed (short sweeps print nothing).  Call :meth:`close` (or use it as a context manager)
+    to end the line.
+    """
+
+    def __init__(self, label="", stream=None, quiet=False, delay=2.0, width=30):
+        self.stream = sys.stderr if stream is None else stream
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = not quiet and bool(isatty and isatty())
+        self.label, self.delay, self.width = label, delay, width
+        self.start = time.monotonic()
+        self.drawn = False
+
+    def __call__(self, done, total):
+        if not self.enabled:
+            return
+        elapsed = time.monotonic() - self.start
+        if elapsed < self.delay and done < total:
+            return
+        if elapsed < self.delay and not self.drawn:
+            return  # finished before the delay: stay silent
+        filled = int(self.width * done / max(total, 1))
+        self.stream.write(f"\r{self.label}[{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{done}/{total} {elapsed:.1f} s")
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self):
+        if self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.drawn = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,121 @@
+"""Invariant relations and the reduced equation, checked against the exact CR3BP flow."""
+
+import math
+
+import numpy as np
+import pytest
+
+from orbits import cr3bp
+from orbits import polynomials as poly
+from orbits.errors import NumericalFailure
+from orbits.expansion import force_expansion
+from orbits.relations import build_relations, invariance_residual, mode_frequencies
+from conftest import EARTH_MOON
+
+
+def exact_principal_acceleration(xi, eta, xi_dot, eta_dot, mu, master):
+    """(xi'', eta'') from the closed-form synodic equations of motion."""
+    rot, _, _ = cr3bp.principal_frame(mu, master)
+    syn = cr3bp.principal_to_synodic(np.array([xi, eta, xi_dot, eta_dot]), mu, master)
+    return rot.T @ cr3bp.acceleration(syn, mu)[2:]
+
+
+def invariance_defect(rel, mu, master, u, v):
+    """Defect of the invariance conditions at (u, v) with the exact (untruncated) forces."""
+    f1, f2 = rel.f1, rel.f2
+    eta, eta_dot = poly.evaluate(f1, u, v), poly.evaluate(f2, u, v)
+    xi_dd, eta_dd = exact_principal_acceleration(u, eta, v, eta_dot, mu, master)
+    d1 = poly.evaluate(poly.derivative(f1, 0), u, v) * v + poly.evaluate(poly.derivative(f1, 1), u, v) * xi_dd - eta_dot
+    d2 = poly.evaluate(poly.derivative(f2, 0), u, v) * v + poly.evaluate(poly.derivative(f2, 1), u, v) * xi_dd - eta_dd
+    return max(abs(d1), abs(d2)), xi_dd
+
+
+@pytest.mark.parametrize("family", ["long", "short"])
+@pytest.mark.parametrize("master", ["tangential", "radial"])
+def test_invariance_on_random_points(mass_ratio, family, master):
+    rng = np.random.default_rng(7)
+    cases = ((3, (4e-3, 2e-3)), (5, (5e-2, 2.5e-2)))
+    if master == "radial" and family == "long":
+        # these relations converge only for much smaller orbits (see orbits.series)
+        cases = ((3, (2e-3, 1e-3)), (5, (8e-3, 4e-3)))
+    for degree, sizes in cases:
+        exp = force_expansion(mass_ratio, degree, master)
+        rel = build_relations(exp, family, degree)
+        w = rel.frequency
+        # size of the whole displacement (xi, eta) per unit xi on the linear mode
+        stretch = 1.0 + abs(rel.f1[0, 1]) * w
+        for _ in range(4):
+            theta = rng.uniform(0, 2 * np.pi)
+            defects, g_errors = [], []
+            for size in sizes:
+                s = size / stretch
+                u, v = s * np.cos(theta), -s * w * np.sin(theta)
+                defect, xi_dd = invariance_defect(rel, mass_ratio, master, u, v)
+                defects.append(defect)
+                g_errors.append(abs(poly.evaluate(rel.g, u, v) - xi_dd))
+            # exact to degree N: the defects fall like size^(N+1), as does the reduced
+            # equation's error against the exact xi''
+            for err in (defects, g_errors):
+                assert err[0] > 1e-14  # the truncation error is resolved, not rounding
+                assert err[1] < err[0] / 2 ** (degree + 1) * 1.7
+
+
+@pytest.mark.parametrize("family", ["long", "short"])
+def test_degree_one_is_the_linear_mode(mass_ratio, family):
+    rel = build_relations(force_expansion(mass_ratio, 1), family, 1)
+    modes = cr3bp.linear_modes(mass_ratio)
+    assert rel.frequency == pytest.approx(modes.frequency(family), rel=1e-13)
+    # eta = a xi' : the mode shape's (eta / xi) ratio is i w a
+    shape = modes.shape_long if family == "long" else modes.shape_short
+    rot, _, _ = cr3bp.principal_frame(mass_ratio, "tangential")
+    xi, eta = rot.T @ shape[:2]
+    assert eta / xi == pytest.approx(1j * rel.frequency * rel.f1[0, 1], rel=1e-12)
+    assert rel.g[1, 0] == pytest.approx(-rel.frequency ** 2, rel=1e-13)
+
+
+def test_internal_residuals_vanish_to_rounding():
+    exp = force_expansion(EARTH_MOON, 15)
+    rel = build_relations(exp, "long", 15)
+    r1, r2, _ = invariance_residual(rel.f1, rel.f2, exp, 15)
+    w = rel.frequency
+    for n in range(1, 16):
+        scale = sum(abs(rel.f1[n - j, j]) * w ** j for j in range(n + 1)) + 1.0
+        res = sum((abs(r1[n - j, j]) + abs(r2[n - j, j])) * w ** j for j in range(n + 1))
+        assert res < 1e-13 * scale
+
+
+def test_reduced_equation_keeps_odd_velocity_terms():
+    rel = build_relations(force_expansion(EARTH_MOON, 3), "long", 3)
+    coeffs = rel.paper_coefficients()
+    # no reversing symmetry about L4: the terms the paper's Eq. (42) omits are not small
+    for key in ("uv", "u^2 v", "v^3"):
+        assert abs(coeffs[key]) > 1e-2
+    assert coeffs["S1"] == pytest.approx(rel.frequency ** 2, rel=1e-13)
+
+
+def test_small_divisor_reported():
+    modes = cr3bp.linear_modes(EARTH_MOON)
+    rel = build_relations(force_expansion(EARTH_MOON, 5), "long", 5)
+    assert rel.small_divisor == pytest.approx(abs(3 * modes.frequency_long - modes.frequency_short), rel=1e-12)
+    assert rel.small_divisor_degree == 3
+    assert rel.warnings == ()
+
+
+def test_near_resonance_warns():
+    # mu = 0.001: 12 w_long is within 1 % of w_short, met from degree 12 on
+    rel = build_relations(force_expansion(0.001, 12), "long", 12)
+    assert rel.small_divisor_degree == 12
+    assert any("resonance" in w for w in rel.warnings)
+    assert build_relations(force_expansion(0.001, 11), "long", 11).warnings == ()
+
+
+def test_exact_resonance_fails():
+    # 3 w_long = w_short when w_long^2 = 1/10, i.e. mu (1 - mu) = 4 (9/100) / 27
+    p = 4 * 0.09 / 27
+    mu = (1 - math.sqrt(1 - 4 * p)) / 2
+    w_long, w_short = mode_frequencies(*(lambda e: (e.k1, e.k2))(force_expansion(mu, 1)))
+    assert 3 * w_long == pytest.approx(w_short, rel=1e-12)
+    with pytest.raises(NumericalFailure, match="resonance"):
+        build_relations(force_expansion(mu, 3), "long", 3)
+    # the short family has no such resonance
+    assert build_relations(force_expansion(mu, 3), "short", 3).small_divisor > 0.1
