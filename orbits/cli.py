@@ -322,9 +322,9 @@ def _add_family(sub):
         "family",
         help="follow the long- or short-period family of L4 by continuation",
         description="Follow the long- or short-period family of periodic orbits about L4 from "
-                    "the linear orbit at small amplitude by pseudo-arclength continuation, with a "
-                    "differential correction at every member.  Stops at the first bifurcation "
-                    "or low-order resonance of the monodromy (nontrivial multipliers at +1, -1 or "
+                    "the analytic (order-9 series) orbit at small amplitude by pseudo-arclength "
+                    "continuation, with a differential correction at every member.  Stops at the "
+                    "first bifurcation or low-order resonance of the monodromy (nontrivial multipliers at +1, -1 or "
                     "exp(+-2 pi i p/q), q <= --max-resonance-order), at a turning point of the "
                     "Jacobi constant, after --count members or past --max-distance, and says why.  "
                     "Synodic barycentric frame, nondimensional units.  The CSV (written "
@@ -346,7 +346,8 @@ def _add_family(sub):
                    metavar="D", help="largest change of the Jacobi constant between members, D > 0")
     p.add_argument("--seed-amplitude", type=finite_float("--seed-amplitude", low=0.0, low_open=True),
                    default=0.01, metavar="A",
-                   help="tangential amplitude of the linear seed orbit (default 0.01)")
+                   help="amplitude eps of the order-9 series seed orbit, first harmonic of "
+                        "the tangential coordinate (default 0.01)")
     p.add_argument("--max-resonance-order", type=positive_int("--max-resonance-order", low=2),
                    default=4, metavar="Q", help="stop at resonances p/q with q <= Q (default 4)")
     p.add_argument("--max-distance", type=finite_float("--max-distance", low=0.0, low_open=True),
@@ -359,9 +360,15 @@ def _add_family(sub):
 
     def handler(args):
         mu = mass_ratio_of(args, l4=True)
+        # seed: the analytic (order-9 series) orbit, closer to the family than the linear one
+        from .series import build_model
+        seed = build_model(mu, args.family, 9).orbit(args.seed_amplitude)
+        for warning in seed.warnings:
+            sys.stderr.write(f"warning: seed: {warning}\n")
         fam = continuation.follow_family(
             mu, args.family, count=args.count, step=args.step,
-            max_jacobi_change=args.max_jacobi_change, seed_amplitude=args.seed_amplitude,
+            max_jacobi_change=args.max_jacobi_change, seed_state=seed.state,
+            seed_period=seed.period,
             max_resonance_order=args.max_resonance_order, max_distance=args.max_distance)
         command = (f"orbits family --mass-ratio {mu!r} --family {args.family} --count {args.count} "
                    f"--step {args.step!r} --seed-amplitude {args.seed_amplitude!r} "
@@ -491,6 +498,142 @@ def _add_l4(sub):
     p.set_defaults(func=handler)
 
 
+def _add_convergence(sub):
+    """``orbits convergence``: order-convergence sweep of the series, one CSV row per case."""
+    from . import studies
+
+    p = sub.add_parser(
+        "convergence",
+        help="order-convergence study of the L4 series (closure and errors by order, amplitude)",
+        description="Evaluate the series orbit of an L4 family for every (order, amplitude) case "
+                    "and measure it with the numba integrator: the relative closure "
+                    "|X(T) - X0| / |X0 - X_L4| over the series period and, with --correct, the "
+                    "relative period and state errors against the true orbit at the same Jacobi "
+                    "constant.  The series is built once per order.  The CSV (written atomically, "
+                    "'#' provenance lines) has one row per case: mass_ratio, family, master, "
+                    "order, amplitude, radius_of_convergence, frequency, period, jacobi_constant, "
+                    "closure_error, period_error, state_error, true_period, build_time, "
+                    "evaluation_time, verification_time (seconds), status (ok|failed), message, "
+                    "warnings; a failed case (amplitude past the series' convergence, correction "
+                    "failure) is a row with status 'failed' and NaN errors.  --plot draws log10 "
+                    "error against order, one line per amplitude.  --workers N runs the cases on "
+                    "N local processes; from Python, orbits.studies.convergence_sweep takes any "
+                    "concurrent.futures.Executor (e.g. dask.distributed Client.get_executor()).  "
+                    "Synodic barycentric frame, nondimensional units.",
+    )
+    add_mass_ratio(p)
+    p.add_argument("--family", required=True, choices=cr3bp.FAMILIES, help="long or short")
+    p.add_argument("--orders", required=True, type=number_list("--orders", kind=int),
+                   metavar="N1,N2,...", help="series orders, integers >= 1 (e.g. 1,3,5,7,9)")
+    p.add_argument("--amplitudes", required=True, type=number_list("--amplitudes"),
+                   metavar="A1,A2,...", help="amplitudes eps > 0 of the master coordinate "
+                                             "(e.g. 0.01,0.05,0.1)")
+    p.add_argument("--correct", action="store_true",
+                   help="also correct each orbit and record period and state errors")
+    p.add_argument("--csv", required=True, metavar="PATH", help="CSV file to write")
+    p.add_argument("--plot", metavar="PATH", help="also draw log10 error against order to this "
+                                                  "PNG (needs matplotlib)")
+    p.add_argument("--workers", type=positive_int("--workers"), default=1, metavar="N",
+                   help="run the cases on N processes (default 1: in this process)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_json(p)
+
+    def handler(args):
+        mu = mass_ratio_of(args, l4=True)
+        if args.plot:
+            try:
+                import matplotlib  # noqa: F401  (fail before the sweep, not after)
+            except ImportError as exc:
+                raise ValueError(f"--plot needs matplotlib ({exc})") from None
+        command = (f"orbits convergence --mass-ratio {mu!r} --family {args.family} "
+                   f"--orders {','.join(map(str, args.orders))} "
+                   f"--amplitudes {','.join(map(repr, args.amplitudes))}"
+                   + (" --correct" if args.correct else "") + f" --csv {args.csv}")
+        parameters = dict(mass_ratio=mu, family=args.family,
+                          orders="|".join(map(str, args.orders)),
+                          amplitudes="|".join(map(repr, args.amplitudes)), correct=args.correct)
+        with studies.ProgressBar("convergence ", quiet=args.quiet) as bar:
+            if args.workers > 1:
+                with studies.process_pool(args.workers) as pool:
+                    rows = studies.convergence_sweep(mu, args.family, args.orders, args.amplitudes,
+                                                     correct=args.correct, executor=pool,
+                                                     progress=bar)
+            else:
+                rows = studies.convergence_sweep(mu, args.family, args.orders, args.amplitudes,
+                                                 correct=args.correct, progress=bar)
+        studies.write_convergence_csv(rows, args.csv, command=command, parameters=parameters)
+        if args.plot:
+            from . import plotting
+            plotting.plot_convergence(rows, args.plot)
+        failed = int((rows["status"] == "failed").sum())
+        payload = {
+            "mass_ratio": mu, "family": args.family, "frame": "synodic", "csv": args.csv,
+            "plot": args.plot, "failed": failed,
+            "rows": [{name: (None if isinstance(row[name], float) and math.isnan(row[name])
+                             else row[name].item() if hasattr(row[name], "item") else row[name])
+                      for name in studies.COLUMNS} for row in rows],
+        }
+        errors = "closure_error" + (", period_error" if args.correct else "")
+        summary = [f"{args.family}-period family, mu = {mu!r}: {len(rows)} cases written to "
+                   f"{args.csv}" + (f" ({failed} failed)" if failed else ""),
+                   f"{'order':>5} {'amplitude':>10} {errors}"]
+        for row in rows:
+            text = (f"{row['closure_error']:.3e}" + (f", {row['period_error']:+.3e}"
+                                                      if args.correct else "")
+                    if row["status"] == "ok" else f"failed: {row['message']}")
+            summary.append(f"{row['order']:>5d} {row['amplitude']:>10.4g} {text}")
+        emit(args, payload, summary)
+        return 0
+
+    p.set_defaults(func=handler)
+
+
+def _add_data(sub):
+    """``orbits data``: regenerate the reference data products (orbits.data)."""
+    from . import data
+
+    p = sub.add_parser(
+        "data",
+        help="regenerate the Earth-Moon reference data products",
+        description="Regenerate the Earth-Moon reference products: "
+                    + ", ".join(data.FILES) + " (the convergence table of both families with "
+                    "the correction against the true orbit, the long- and short-period family "
+                    "tables seeded with the order-9 series orbit, and the 3rd-order relation and "
+                    "reduced-equation coefficients from the numeric engine beside the sympy route). "
+                    "Every file has '#' provenance lines (package version, command, parameters) "
+                    "and is written atomically.",
+    )
+    p.add_argument("--out", default="data", metavar="DIR",
+                   help="directory to write into (default ./data; created if missing)")
+    p.add_argument("--quick", action="store_true",
+                   help="a reduced parameter set (few orders, amplitudes and members)")
+    p.add_argument("--workers", type=positive_int("--workers"), default=1, metavar="N",
+                   help="run the convergence cases on N processes (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_json(p)
+
+    def handler(args):
+        import time
+        from . import studies
+
+        command = f"orbits data --out {args.out}" + (" --quick" if args.quick else "")
+        start = time.perf_counter()
+        with studies.ProgressBar("data ", quiet=args.quiet) as bar:
+            if args.workers > 1:
+                with studies.process_pool(args.workers) as pool:
+                    paths = data.generate_data(args.out, quick=args.quick, executor=pool,
+                                               progress=bar, command=command)
+            else:
+                paths = data.generate_data(args.out, quick=args.quick, progress=bar,
+                                           command=command)
+        elapsed = time.perf_counter() - start
+        payload = {"out": args.out, "files": list(paths), "seconds": elapsed, "quick": args.quick}
+        emit(args, payload, [f"wrote {path}" for path in paths] + [f"in {elapsed:.1f} s"])
+        return 0
+
+    p.set_defaults(func=handler)
+
+
 def build_parser():
     parser = OneLineParser(
         prog="orbits",
@@ -504,6 +647,8 @@ def build_parser():
     _add_propagate(sub)
     _add_correct(sub)
     _add_family(sub)
+    _add_convergence(sub)
+    _add_data(sub)
     return parser
 
 

@@ -74,3 +74,66 @@ def plot_family(family, path, samples=400, dpi=120):
             pass
         raise
     return path
+
+
+def plot_convergence(rows, path, dpi=120):
+    """Draw an order-convergence study: log10 error against series order, one line per amplitude.
+
+    One panel per error present in the rows: the closure error ``|X(T) - X0| / |X0 - X_L4|``
+    always, ``|period_error|`` and ``state_error`` when the sweep corrected the orbits.  Failed
+    cases (NaN errors) are left out of their line.  With several mass ratios or families in
+    the rows each (mass ratio, family, amplitude) gets its own line.
+
+    Parameters
+    ----------
+    rows : ndarray of orbits.studies.ROW_DTYPE
+        As returned by :func:`orbits.studies.convergence_sweep`.
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    dpi : int
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from . import files
+
+    rows = np.asarray(rows)
+    panels = [("closure_error", "log10 closure error |X(T) - X0| / |X0 - X_L4|")]
+    if np.isfinite(rows["period_error"]).any():
+        panels.append(("period_error", "log10 |relative period error|"))
+    if np.isfinite(rows["state_error"]).any():
+        panels.append(("state_error", "log10 relative state error"))
+    groups = sorted({(float(r["mass_ratio"]), str(r["family"])) for r in rows})
+    fig = Figure(figsize=(5.0 * len(panels) + 1.0, 4.5))
+    FigureCanvasAgg(fig)
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    for ax, (name, label) in zip(axes, panels):
+        for mu, fam in groups:
+            sel = rows[(rows["mass_ratio"] == mu) & (rows["family"] == fam)]
+            for amp in sorted(set(sel["amplitude"].tolist())):
+                line = sel[sel["amplitude"] == amp]
+                line = line[np.argsort(line["order"], kind="stable")]
+                err = np.abs(line[name])
+                # an exact zero would be -inf: put it at the floor of double precision
+                err = np.where(err == 0.0, 1e-17, err)
+                ok = np.isfinite(err)
+                tag = f"eps = {amp:g}" if len(groups) == 1 else f"{fam}, mu = {mu:.6g}, eps = {amp:g}"
+                ax.plot(line["order"][ok], np.log10(err[ok]), "o-", ms=4, label=tag)
+        ax.set_xlabel("series order N")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    title = (f"{groups[0][1]}-period family, mu = {groups[0][0]:.6g}" if len(groups) == 1
+             else "L4 series")
+    axes[0].set_title(f"order convergence: {title}")
+    axes[0].legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return files.atomic_write_bytes(path, buf.getvalue())

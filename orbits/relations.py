@@ -156,6 +156,13 @@ def _linear_flow_matrix(n, w2):
     return d
 
 
+def homological_matrix(n, w2, a, k2):
+    """Matrix of the degree-n system acting on (F1_n, F2_n) in the basis u^(n-j) v^j."""
+    dmat = _linear_flow_matrix(n, w2)
+    eye = np.eye(n + 1)
+    return np.block([[dmat, (2.0 * a - 1.0) * eye], [k2 * eye, dmat]])
+
+
 def build_relations(expansion, family, degree=None):
     """Solve the invariance conditions degree by degree.
 
@@ -204,9 +211,7 @@ def build_relations(expansion, family, degree=None):
                 degree=n, small_divisor=small)
         r1, r2, _ = invariance_residual(f1, f2, expansion, n)
         rhs = -np.concatenate([_form(r1, n), _form(r2, n)])
-        dmat = _linear_flow_matrix(n, w2)
-        eye = np.eye(n + 1)
-        lhs = np.block([[dmat, (2.0 * a - 1.0) * eye], [k2 * eye, dmat]])
+        lhs = homological_matrix(n, w2, a, k2)
         sol = np.linalg.solve(lhs, rhs)
         for j in range(n + 1):
             f1[n - j, j] = sol[j]

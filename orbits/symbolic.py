@@ -87,19 +87,24 @@ def coefficient_table(expr):
     return {m: c for m, c in sp.Poly(expr, U, V).terms()}
 
 
-def third_order_numeric(expansion, family):
+def third_order_numeric(expansion, family, digits=30):
     """F1, F2, g coefficients at degree <= 3 evaluated from the closed forms.
+
+    The closed forms are evaluated in ``digits``-digit arithmetic (at the float64 inputs), so
+    that on ill-conditioned cases (the radial master on the long family) they are a reference
+    for the numeric engine rather than another float64 computation.
 
     Returns
     -------
     dict of dict
         ``{"F1": {(i, j): float}, "F2": ..., "g": ...}``.
     """
-    values = substitute(expansion, family)
+    values = {k: sp.Float(v, digits) for k, v in substitute(expansion, family).items()}
     sym = third_order_relations()
     for degree in (2, 3):  # degree-3 closed forms contain the degree-2 coefficients
         for name, expr in sym["coefficients"].items():
             if name.name[1] == str(degree):
-                values[name] = float(expr.xreplace(values))
-    return {name: {m: float(c.xreplace(values)) for m, c in coefficient_table(sym[name]).items()}
+                values[name] = expr.xreplace(values).evalf(digits)
+    return {name: {m: float(c.xreplace(values).evalf(digits))
+                   for m, c in coefficient_table(sym[name]).items()}
             for name in ("F1", "F2", "g")}

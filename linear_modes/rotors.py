@@ -1,0 +1,437 @@
+"""Whirl of a point mass in a rotating frame and of a 4-DOF rigid rotor; Campbell diagram
+(Section 5, Eqs. 32-39).
+
+Sign rule: the spin speed ``Omega`` turns positively about z (from x towards y).  A *forward*
+whirl turns in the sense of the spin; written with ``exp(i omega t)`` it is the branch with
+ratio ``y = -i x`` (``Y = -i X``, ``phi_x = +i phi_y`` for the rotor), a *backward* whirl the
+branch ``y = +i x``.  All frequencies are in rad/s, spin speeds in rad/s.
+
+Each result is computed twice: by substitution (the ratios ``+-i`` found by comparing the
+equations, then the reduced characteristic equation) and from the companion-form eigenproblem
+of ``M q'' + G q' + K q = 0`` with each eigenvector classified by its sense of whirl.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from orbits.errors import InputError, NumericalFailure
+
+from .discrete import companion_matrix
+
+
+def _positive(name, value):
+    if not (isinstance(value, (int, float, np.floating, np.integer)) and np.isfinite(value)
+            and value > 0):
+        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+def _finite(name, value):
+    if not (isinstance(value, (int, float, np.floating, np.integer)) and np.isfinite(value)):
+        raise InputError(f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Whirl:
+    """Forward and backward whirl frequencies at one spin speed.
+
+    Attributes
+    ----------
+    forward, backward : ndarray
+        Whirl frequencies in rad/s, ascending (one each for the point mass, two each for the
+        rotor).
+    speed : float
+        Spin speed Omega in rad/s.
+    method : str
+        ``"substitution"`` or ``"eigenproblem"``.
+    """
+
+    forward: np.ndarray
+    backward: np.ndarray
+    speed: float
+    method: str
+
+
+# ---------------------------------------------------------------- point mass in a rotating frame
+
+def rotating_mass_matrices(mass, stiffness, speed):
+    """``M, G, K`` of the point mass on two springs in the frame turning at ``speed``.
+
+    Newton's law in the rotating frame (Coriolis ``-2 Omega x v`` and centrifugal
+    ``Omega^2 r`` accelerations, each times the mass):
+
+        m x'' - 2 m Omega y' + (k - m Omega^2) x = 0,
+        m y'' + 2 m Omega x' + (k - m Omega^2) y = 0,
+
+    Eq. (32) corrected: the paper omits ``m`` on the Coriolis and centrifugal terms and has
+    ``-2 Omega x'`` in the second equation.  Coordinates ``(x, y)``; kg, N s/m, N/m.
+    """
+    m = _positive("mass", mass)
+    k = _positive("stiffness", stiffness)
+    w = _finite("speed", speed)
+    return (np.diag([m, m]), np.array([[0.0, -2 * m * w], [2 * m * w, 0.0]]),
+            np.diag([k - m * w * w, k - m * w * w]))
+
+
+def rotating_mass(mass, stiffness, speed):
+    """Whirl frequencies of the point mass in a rotating frame by substitution.
+
+    With ``y = lambda x`` and ``x = C exp(i omega t)`` the two equations read
+    ``k - m Omega^2 - m omega^2 = 2 i m Omega omega lambda`` and
+    ``lambda (k - m Omega^2 - m omega^2) = -2 i m Omega omega``; their ratio gives
+    ``lambda^2 = -1``.  Each ratio turns the first equation into a quadratic in omega, of which
+    the root that tends to ``+sqrt(k/m)`` as ``Omega -> 0`` is kept (the other is the complex
+    conjugate of the opposite whirl).  Result (Eq. 33 corrected):
+
+        forward = sqrt(k/m) - Omega,      backward = sqrt(k/m) + Omega.
+
+    Parameters
+    ----------
+    mass : float
+        m in kg, > 0.
+    stiffness : float
+        k in N/m (each of the two springs), > 0.
+    speed : float
+        Frame spin speed Omega in rad/s (any sign).
+
+    Returns
+    -------
+    Whirl
+        ``forward`` and ``backward`` each of length 1, in rad/s, as seen in the rotating frame.
+        ``forward`` is negative when ``Omega > sqrt(k/m)``: the orbit that turns forward in the
+        inertial frame then turns backward relative to the rotating frame.
+    """
+    m = _positive("mass", mass)
+    k = _positive("stiffness", stiffness)
+    w = _finite("speed", speed)
+    out = {}
+    for name, ratio in (("forward", -1j), ("backward", 1j)):
+        roots = np.roots([-m, -2j * m * w * ratio, k - m * w * w])
+        if np.max(np.abs(roots.imag)) > 1e-9 * np.max(np.abs(roots)):
+            raise NumericalFailure("complex whirl frequency of the rotating mass", roots=roots)
+        out[name] = np.array([np.max(roots.real)])
+    return Whirl(forward=out["forward"], backward=out["backward"], speed=w,
+                 method="substitution")
+
+
+def _companion_whirl(mass, gyroscopic, stiffness, pairs, per_branch):
+    """Classify companion-form eigenvalues ``i omega`` by whirl sense.
+
+    ``pairs`` lists coordinate index pairs ``(a, b)`` whose forward whirl is ``q_b = -i q_a``;
+    ``per_branch`` frequencies (the largest) are kept on each branch.  Eigenvalues that
+    coincide (at zero spin forward and backward whirl do) span a space in which the eigenvector
+    basis is arbitrary; there the basis is turned to circular polarizations by the
+    generalized eigenproblem ``F u = mu (F + B) u`` of the forward and backward contents, and
+    the count of ``mu > 1/2`` is the number of forward whirls.
+    """
+    n = mass.shape[0]
+    vals, vecs = scipy.linalg.eig(companion_matrix(mass, gyroscopic, stiffness))
+    if np.any(np.abs(vals.real) > 1e-8 * np.max(np.abs(vals))):
+        raise NumericalFailure("eigenvalues off the imaginary axis", eigenvalues=vals)
+    omega = vals.imag
+    q = vecs[:n]
+    fwd = np.array([q[a] + 1j * q[b] for a, b in pairs])
+    bwd = np.array([q[a] - 1j * q[b] for a, b in pairs])
+    order = np.argsort(omega)
+    tol = 1e-8 * np.max(np.abs(omega))
+    groups, current = [], [order[0]]
+    for i in order[1:]:
+        if omega[i] - omega[current[-1]] <= tol:
+            current.append(i)
+        else:
+            groups.append(current)
+            current = [i]
+    groups.append(current)
+    fw, bw = [], []
+    for idx in groups:
+        f_form = fwd[:, idx].conj().T @ fwd[:, idx]
+        b_form = bwd[:, idx].conj().T @ bwd[:, idx]
+        mu = scipy.linalg.eigh(f_form, f_form + b_form, eigvals_only=True)
+        count = int(np.sum(mu > 0.5))
+        w = float(np.mean(omega[idx]))
+        fw += [w] * count
+        bw += [w] * (len(idx) - count)
+    return np.sort(fw)[-per_branch:], np.sort(bw)[-per_branch:]
+
+
+def rotating_mass_eigen(mass, stiffness, speed):
+    """Whirl frequencies of the point mass from the companion-form eigenproblem.
+
+    Same fields and conventions as :func:`rotating_mass`.
+    """
+    m, g, k = rotating_mass_matrices(mass, stiffness, speed)
+    fw, bw = _companion_whirl(m, g, k, pairs=[(0, 1)], per_branch=1)
+    return Whirl(forward=fw, backward=bw, speed=float(speed), method="eigenproblem")
+
+
+# ---------------------------------------------------------------- 4-DOF rigid rotor
+
+def _rotor_args(speed, mass, jt, jp, d11, d12, d22):
+    w = _finite("speed", speed)
+    m = _positive("mass", mass)
+    jt = _positive("jt", jt)
+    jp = _positive("jp", jp)
+    d11 = _positive("d11", d11)
+    d22 = _positive("d22", d22)
+    d12 = _finite("d12", d12)
+    if d11 * d22 - d12 * d12 <= 0:
+        raise InputError(f"the stiffness must be positive definite: d11 d22 - d12^2 > 0, got "
+                         f"{d11 * d22 - d12 * d12!r}")
+    return w, m, jt, jp, d11, d12, d22
+
+
+def rotor_matrices(speed, mass, jt, jp, d11, d12, d22):
+    """``M, G, K`` of the 4-DOF rigid rotor, coordinates ``(X, Y, phi_y, phi_x)``.
+
+    Eq. (34) with the spin speed on the gyroscopic terms (the paper prints ``J_p`` alone):
+
+        m X'' + D11 X + D12 phi_y = 0,
+        m Y'' + D11 Y - D12 phi_x = 0,
+        J_t phi_y'' - Omega J_p phi_x' + D12 X + D22 phi_y = 0,
+        J_t phi_x'' + Omega J_p phi_y' - D12 Y + D22 phi_x = 0.
+
+    Units: kg, kg m^2, N/m (D11), N (D12), N m (D22), rad/s.
+    """
+    w, m, jt, jp, d11, d12, d22 = _rotor_args(speed, mass, jt, jp, d11, d12, d22)
+    mm = np.diag([m, m, jt, jt])
+    g = np.zeros((4, 4))
+    g[2, 3], g[3, 2] = -w * jp, w * jp
+    k = np.array([[d11, 0, d12, 0], [0, d11, 0, -d12], [d12, 0, d22, 0], [0, -d12, 0, d22]])
+    return mm, g, k
+
+
+def _rotor_quartic(sense, speed, m, jt, jp, d11, d12, d22):
+    """Coefficients (highest first) of the reduced equation (38)-(39) in omega, times D12.
+
+    ``(m omega^2 - D11)(D22 - J_t omega^2 + sense Omega J_p omega) + D12^2 = 0``, sense = +1
+    forward (``d_2 = +i``), -1 backward (``d_2 = -i``).
+    """
+    g = sense * speed * jp
+    return [-m * jt, m * g, m * d22 + d11 * jt, -d11 * g, d12 * d12 - d11 * d22]
+
+
+def rotor(speed, mass, jt, jp, d11, d12, d22):
+    """Whirl frequencies of the 4-DOF rigid rotor by substitution, Eqs. (35)-(39).
+
+    ``Y = d1 X``, ``phi_x = d2 phi_y``: the first two equations give ``d2 = -d1``, the last
+    two ``d2^2 = -1``, so ``d2 = +-i`` (for ``Omega = 0`` any ratio works and ``+-i`` is kept).
+    Then ``phi_y = d3 X`` with ``d3 = (m omega^2 - D11) / D12`` (Eq. 39) turns Eq. (38) into a
+    quartic in omega for each sign; its two positive roots are that branch's whirl
+    frequencies.  ``d2 = +i`` (``Y = -i X``) is the forward whirl, stiffened by the gyroscopic
+    moment ``+Omega J_p omega``.
+
+    Parameters
+    ----------
+    speed : float
+        Spin speed Omega in rad/s.
+    mass : float
+        m in kg, > 0.
+    jt, jp : float
+        Transverse and polar moments of inertia in kg m^2, > 0.
+    d11, d12, d22 : float
+        Stiffness coefficients (N/m, N, N m); ``d11, d22 > 0`` and ``d11 d22 > d12^2``.
+
+    Returns
+    -------
+    Whirl
+        Two forward and two backward frequencies in rad/s, ascending.
+
+    Raises
+    ------
+    InputError
+        For non-positive inertias or a stiffness that is not positive definite.
+
+    Notes
+    -----
+    The quartic is D12 times the determinant of the reduced 2-DOF system (37), so it stays
+    valid for ``D12 = 0``, where ``d3`` of Eq. (39) does not exist: it then factorises into the
+    translational whirl ``sqrt(D11/m)`` and the tilt whirl ``D22 - J_t omega^2 +- Omega J_p
+    omega = 0``.
+    """
+    w, m, jt, jp, d11, d12, d22 = _rotor_args(speed, mass, jt, jp, d11, d12, d22)
+    out = {}
+    for name, sense in (("forward", 1.0), ("backward", -1.0)):
+        roots = np.roots(_rotor_quartic(sense, w, m, jt, jp, d11, d12, d22))
+        real = roots[np.abs(roots.imag) <= 1e-9 * np.abs(roots)].real
+        positive = np.sort(real[real > 0])
+        if len(positive) != 2:
+            raise NumericalFailure(f"expected two positive {name} whirl frequencies",
+                                   roots=roots)
+        out[name] = positive
+    return Whirl(forward=out["forward"], backward=out["backward"], speed=w,
+                 method="substitution")
+
+
+def rotor_eigen(speed, mass, jt, jp, d11, d12, d22):
+    """Whirl frequencies of the 4-DOF rotor from the companion-form eigenproblem of
+    :func:`rotor_matrices`; fields as in :func:`rotor`."""
+    m, g, k = rotor_matrices(speed, mass, jt, jp, d11, d12, d22)
+    # forward: Y = -i X and phi_x = +i phi_y, i.e. the pairs (X, Y) and (phi_x, phi_y)
+    fw, bw = _companion_whirl(m, g, k, pairs=[(0, 1), (3, 2)], per_branch=2)
+    return Whirl(forward=fw, backward=bw, speed=float(speed), method="eigenproblem")
+
+
+# ---------------------------------------------------------------- Campbell diagram
+
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """A crossing of a whirl line with the excitation line ``omega = order * Omega``.
+
+    Attributes
+    ----------
+    order : float
+        Excitation order (1 for unbalance).
+    whirl : str
+        ``"forward"`` or ``"backward"``.
+    mode : int
+        1 for the lower, 2 for the upper line of that whirl.
+    speed : float
+        Critical spin speed in rad/s.
+    frequency : float
+        Whirl frequency there, ``order * speed``, rad/s.
+    """
+
+    order: float
+    whirl: str
+    mode: int
+    speed: float
+    frequency: float
+
+
+@dataclass(frozen=True)
+class CampbellDiagram:
+    """Whirl frequencies of the 4-DOF rotor against spin speed.
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (S,)
+        Spin speeds in rad/s.
+    forward, backward : ndarray, shape (S, 2)
+        Whirl frequencies in rad/s, ascending along axis 1.
+    orders : tuple of float
+        Excitation orders drawn.
+    critical_speeds : tuple of CriticalSpeed
+        Crossings with the excitation lines in ``[0, max(speeds)]``, ascending in speed.
+    """
+
+    speeds: np.ndarray
+    forward: np.ndarray
+    backward: np.ndarray
+    orders: tuple
+    critical_speeds: tuple
+
+
+def critical_speeds(mass, jt, jp, d11, d12, d22, order=1.0):
+    """Spin speeds where a whirl line crosses ``omega = order * Omega``.
+
+    On that line the reduced equation of :func:`rotor` becomes a quadratic in ``Omega^2``:
+
+        (m e^2 x - D11)(D22 - (J_t e^2 - sense J_p e) x) + D12^2 = 0,   x = Omega^2, e = order,
+
+    closed form; positive roots ``x`` are the critical speeds.  A forward line has no crossing
+    in its tilt mode when ``J_p e >= J_t e^2`` (a disc-like rotor under unbalance).
+
+    Parameters
+    ----------
+    mass, jt, jp, d11, d12, d22 : float
+        As in :func:`rotor`.
+    order : float, optional
+        Excitation order e > 0 (default 1, synchronous).
+
+    Returns
+    -------
+    tuple of CriticalSpeed
+        Ascending in speed.
+    """
+    _, m, jt, jp, d11, d12, d22 = _rotor_args(0.0, mass, jt, jp, d11, d12, d22)
+    e = _positive("order", order)
+    found = []
+    for whirl, sense in (("forward", 1.0), ("backward", -1.0)):
+        a = jt * e * e - sense * jp * e
+        # -m e^2 a x^2 + (m e^2 D22 + a D11) x + (D12^2 - D11 D22) = 0
+        coeffs = [-m * e * e * a, m * e * e * d22 + a * d11, d12 * d12 - d11 * d22]
+        if coeffs[0] == 0:
+            coeffs = coeffs[1:]
+        for x in np.roots(coeffs):
+            if abs(x.imag) > 1e-12 * abs(x) or x.real <= 0:
+                continue
+            speed = float(np.sqrt(x.real))
+            freqs = getattr(rotor_eigen(speed, m, jt, jp, d11, d12, d22), whirl)
+            # which of the two lines of this whirl passes through (speed, e speed)
+            mode = int(np.argmin(np.abs(freqs - e * speed))) + 1
+            found.append(CriticalSpeed(order=e, whirl=whirl, mode=mode, speed=speed,
+                                       frequency=e * speed))
+    return tuple(sorted(found, key=lambda c: c.speed))
+
+
+def campbell(speeds, mass, jt, jp, d11, d12, d22, orders=(1.0,)):
+    """Campbell diagram of the 4-DOF rotor: whirl frequencies (by substitution) at each spin
+    speed and the critical speeds of the given excitation orders.
+
+    Parameters
+    ----------
+    speeds : array_like
+        Spin speeds in rad/s (>= 0, at least two).
+    mass, jt, jp, d11, d12, d22 : float
+        As in :func:`rotor`.
+    orders : sequence of float, optional
+        Excitation orders e > 0 (lines ``omega = e Omega``); default ``(1,)``.
+
+    Returns
+    -------
+    CampbellDiagram
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    if speeds.ndim != 1 or len(speeds) < 2 or not np.all(np.isfinite(speeds)) \
+            or np.any(speeds < 0):
+        raise InputError("speeds must be at least two finite spin speeds >= 0 (rad/s)")
+    if len(orders) < 1:
+        raise InputError("orders must hold at least one excitation order > 0")
+    whirls = [rotor(w, mass, jt, jp, d11, d12, d22) for w in speeds]
+    top = float(np.max(speeds))
+    crit = [c for e in orders for c in critical_speeds(mass, jt, jp, d11, d12, d22, e)
+            if c.speed <= top]
+    return CampbellDiagram(speeds=speeds, forward=np.array([w.forward for w in whirls]),
+                           backward=np.array([w.backward for w in whirls]),
+                           orders=tuple(float(e) for e in orders),
+                           critical_speeds=tuple(sorted(crit, key=lambda c: c.speed)))
+
+
+def plot_campbell(diagram, path):
+    """Draw a :class:`CampbellDiagram` to ``path`` (format from the suffix, e.g. ``.png``).
+
+    Forward whirl solid, backward dashed, excitation lines dotted, critical speeds marked.
+    Needs matplotlib (``pip install l4orbits[plot]``).
+    """
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise ImportError("plotting needs matplotlib: pip install 'l4orbits[plot]'") from None
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for j in range(2):
+        ax.plot(diagram.speeds, diagram.forward[:, j], "C0-",
+                label="forward whirl" if j == 0 else None)
+        ax.plot(diagram.speeds, diagram.backward[:, j], "C1--",
+                label="backward whirl" if j == 0 else None)
+    for e in diagram.orders:
+        ax.plot(diagram.speeds, e * diagram.speeds, "k:", lw=1, label=f"order {e:g}")
+    for c in diagram.critical_speeds:
+        ax.plot(c.speed, c.frequency, "ro", ms=5)
+        ax.annotate(f"{c.speed:.4g}", (c.speed, c.frequency), textcoords="offset points",
+                    xytext=(4, -12), fontsize=8)
+    top = max(diagram.forward.max(), diagram.backward.max()) * 1.1
+    ax.set_ylim(0, top)
+    ax.set_xlim(diagram.speeds.min(), diagram.speeds.max())
+    ax.set_xlabel("spin speed Omega (rad/s)")
+    ax.set_ylabel("whirl frequency omega (rad/s)")
+    ax.set_title("Campbell diagram, 4-DOF rigid rotor")
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path

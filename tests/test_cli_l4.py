@@ -1,0 +1,92 @@
+"""The `orbits l4` command: JSON contract, summary and error paths."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from orbits import cr3bp
+from orbits.cli import main
+from conftest import EARTH_MOON
+
+KEYS = {"mass_ratio", "family", "order", "amplitude", "frequency", "period", "state",
+        "jacobi_constant", "closure_error", "warnings", "reduced_equation"}
+
+
+def exit_code(argv):
+    """Exit status of the CLI, whether it returns it or exits through argparse."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
+def run_json(capsys, *argv):
+    assert main(["l4", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_contract(capsys):
+    out = run_json(capsys, "--system", "earth-moon", "--family", "short", "--order", "9",
+                   "--amplitude", "0.02")
+    assert KEYS <= set(out)
+    assert out["mass_ratio"] == EARTH_MOON and out["family"] == "short" and out["order"] == 9
+    state = np.array(out["state"])
+    assert out["jacobi_constant"] == pytest.approx(cr3bp.jacobi_constant(state, EARTH_MOON), abs=1e-15)
+    assert out["period"] == pytest.approx(2 * np.pi / out["frequency"], rel=1e-15)
+    # synodic frame: about 0.02-0.03 from L4
+    assert 0.015 < np.linalg.norm(state[:2] - cr3bp.l4_position(EARTH_MOON)) < 0.04
+    assert out["closure_error"] < 1e-10 and out["warnings"] == []
+    paper = out["reduced_equation"]["paper"]
+    assert paper["S1"] == pytest.approx(out["frequencies"][0] ** 2, rel=1e-13)
+
+
+def test_correct_reports_errors_against_true_orbit(capsys):
+    out = run_json(capsys, "--mass-ratio", "0.001", "--family", "long", "--order", "3",
+                   "--amplitude", "0.01", "--correct")
+    assert 1e-10 < abs(out["period_error"]) < 1e-7
+    assert 1e-9 < out["state_error"] < 1e-5
+    assert out["true_period"] == pytest.approx(out["period"], rel=1e-7)
+
+
+def test_summary_without_json(capsys):
+    assert main(["l4", "--order", "3", "--amplitude", "0.01"]) == 0
+    text = capsys.readouterr().out
+    assert "closure error" in text and "S1 = " in text and "{" not in text
+
+
+def test_default_main_job_via_console_script():
+    proc = subprocess.run([sys.executable, "-m", "orbits", "l4", "--json"], capture_output=True,
+                          text=True, check=True)
+    out = json.loads(proc.stdout)
+    assert out["family"] == "long" and out["mass_ratio"] == EARTH_MOON
+    assert out["closure_error"] < 1e-10
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--order", "0"], "--order"), (["--order", "2.5"], "--order"),
+    (["--amplitude", "-0.1"], "--amplitude"), (["--amplitude", "nan"], "--amplitude"),
+    (["--amplitude", "0"], "--amplitude"), (["--family", "medium"], "--family"),
+    (["--mass-ratio", "0.05"], "Routh"), (["--mass-ratio", "inf"], "--mass-ratio"),
+    (["--master", "up"], "--master"), (["--bogus"], "unrecognized"),
+])
+def test_bad_input_is_one_line_exit_2(capsys, argv, match):
+    assert exit_code(["l4", *argv]) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_amplitude_far_past_convergence_fails_with_exit_1(capsys):
+    assert main(["l4", "--order", "9", "--amplitude", "0.5", "--json"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == "" and "radius of convergence" in captured.err
+
+
+def test_warning_on_stderr_and_in_json(capsys):
+    assert main(["l4", "--order", "25", "--amplitude", "0.2", "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert any("radius of convergence" in w for w in out["warnings"])
+    assert "warning: amplitude 0.2 is past the estimated radius" in captured.err

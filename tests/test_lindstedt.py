@@ -1,0 +1,87 @@
+"""Lindstedt-Poincare solver against closed forms and direct integration."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.special import ellipk
+
+from orbits import polynomials as poly
+from orbits.errors import InputError
+from orbits.expansion import force_expansion
+from orbits.lindstedt import lindstedt_poincare
+from orbits.relations import build_relations
+from conftest import EARTH_MOON
+
+
+def duffing(order, beta=1.0):
+    g = np.zeros((order + 1, order + 1))
+    g[1, 0], g[3, 0] = -1.0, -beta
+    return g
+
+
+def test_duffing_frequency_coefficients():
+    s = lindstedt_poincare(duffing(7), 7)
+    # u'' + u + u^3 = 0 with eps the first-harmonic amplitude: w = 1 + 3/8 eps^2 - 15/256 eps^4
+    assert s.frequencies[2] == pytest.approx(3 / 8, rel=1e-14)
+    assert s.frequencies[4] == pytest.approx(-15 / 256, rel=1e-13)
+    assert np.abs(s.frequencies[[1, 3, 5]]).max() < 1e-15
+    # x_3 = (cos 3 tau) / 32 exactly
+    assert s.cos[3, 3] == pytest.approx(1 / 32, rel=1e-14)
+
+
+@pytest.mark.parametrize("eps", [0.1, 0.3])
+def test_duffing_period_against_elliptic_integral(eps):
+    s = lindstedt_poincare(duffing(21), 21)
+    a, _ = s.evaluate(eps, 0.0)  # maximum displacement (the motion is even in tau)
+    m = a * a / (2 * (1 + a * a))
+    exact = 4 * ellipk(m) / math.sqrt(1 + a * a)
+    assert 2 * math.pi / s.frequency(eps) == pytest.approx(exact, rel=1e-10 if eps > 0.2 else 1e-14)
+
+
+def test_non_centre_leaves_a_sine_residual():
+    # u'' + u = u^2 u' pumps energy in: no periodic orbits, and order 3 shows it
+    g = np.zeros((4, 4))
+    g[1, 0], g[2, 1] = -1.0, 1.0
+    s = lindstedt_poincare(g, 3)
+    assert s.sine_residual[3] == pytest.approx(-0.25, rel=1e-14)
+    assert s.relative_sine_residual() > 0.1
+
+
+@pytest.mark.parametrize("family", ["long", "short"])
+def test_series_solves_the_reduced_equation(family):
+    order, eps = 11, 0.03
+    rel = build_relations(force_expansion(EARTH_MOON, order), family, order)
+    s = lindstedt_poincare(rel.g, order)
+    assert s.relative_sine_residual() < 1e-12
+    w = s.frequency(eps)
+    x0, dx0 = s.evaluate(eps, 0.0)
+    period = 2 * math.pi / w
+
+    def rhs(t, y):
+        return [y[1], poly.evaluate(rel.g, y[0], y[1])]
+
+    n = 64
+    times = period * np.arange(n) / n
+    sol = solve_ivp(rhs, (0, period), [x0, w * dx0], method="DOP853", rtol=1e-13, atol=1e-15,
+                    t_eval=np.r_[times, period], dense_output=False)
+    # periodic with the series' period, first harmonic exactly eps cos(tau)
+    assert abs(sol.y[0, -1] - x0) < 1e-11 and abs(sol.y[1, -1] - w * dx0) < 1e-11
+    spec = np.fft.rfft(sol.y[0, :-1]) / (n / 2)
+    assert spec[1].real == pytest.approx(eps, rel=1e-9)
+    assert abs(spec[1].imag) < 1e-11
+    # and the series agrees with the integrated solution at every sample
+    x, _ = s.evaluate(eps, w * times)
+    assert np.abs(x - sol.y[0, :-1]).max() < 1e-11
+
+
+def test_bad_input():
+    with pytest.raises(InputError, match="order"):
+        lindstedt_poincare(duffing(3), 0)
+    with pytest.raises(InputError, match="order"):
+        lindstedt_poincare(duffing(3), 4)
+    g = duffing(3)
+    g[1, 0] = 1.0
+    with pytest.raises(InputError, match="centre"):
+        lindstedt_poincare(g, 3)

@@ -1,0 +1,123 @@
+"""Series orbits against the true periodic orbits (integration and differential correction)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from orbits import cr3bp
+from orbits.errors import InputError, NumericalFailure
+from orbits.periodic import closure_error, verify_orbit
+from orbits.series import build_model
+from conftest import EARTH_MOON
+
+FAMILIES = ["long", "short"]
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_order_three_targets(mass_ratio, family):
+    model = build_model(mass_ratio, family, 3)
+    orbit = model.orbit(0.01)
+    check = verify_orbit(orbit.state, orbit.period, mass_ratio, correct=True)
+    assert check.closure_error < 1e-5
+    assert abs(check.period_error) < 1e-7
+    # the true orbit really is periodic, so the errors are against a real orbit
+    assert check.true_orbit.closure_error < 1e-10
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+@pytest.mark.parametrize("order, eps", [(9, 0.02), (15, 0.05)])
+def test_high_order_closure_targets(mass_ratio, family, order, eps):
+    orbit = build_model(mass_ratio, family, order).orbit(eps)
+    assert closure_error(orbit.state, orbit.period, mass_ratio) < 1e-10
+
+
+def test_order_25_long_earth_moon():
+    orbit = build_model(EARTH_MOON, "long", 25).orbit(0.1)
+    assert closure_error(orbit.state, orbit.period, EARTH_MOON) < 1e-10
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_closure_falls_with_order(family):
+    errors = [closure_error(o.state, o.period, EARTH_MOON)
+              for o in (build_model(EARTH_MOON, family, n).orbit(0.05) for n in (1, 3, 5, 7))]
+    assert all(b < a / 3 for a, b in zip(errors, errors[1:]))
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_state_and_period_against_true_orbit(family):
+    orbit = build_model(EARTH_MOON, family, 11).orbit(0.04)
+    check = verify_orbit(orbit.state, orbit.period, EARTH_MOON, correct=True)
+    assert abs(check.period_error) < 1e-11
+    assert check.state_error < 1e-9
+    assert orbit.jacobi_constant == pytest.approx(check.true_orbit.jacobi_constant, abs=1e-13)
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_order_one_is_the_linear_orbit(mass_ratio, family):
+    model = build_model(mass_ratio, family, 1)
+    eps = 0.003
+    for phase in (0.0, 1.0, 2.5):
+        expected = cr3bp.linear_orbit_state(mass_ratio, family, eps, phase)
+        assert np.allclose(model.state(eps, phase), expected, rtol=0, atol=1e-16)
+    assert model.frequency(eps) == pytest.approx(cr3bp.linear_modes(mass_ratio).frequency(family), rel=1e-14)
+
+
+def test_frequency_correction_is_even_in_amplitude():
+    series = build_model(EARTH_MOON, "long", 12).series
+    assert np.abs(series.frequencies[1::2]).max() < 1e-12 * np.abs(series.frequencies[2::2]).max()
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_sampled_orbit_follows_the_flow(family):
+    from orbits.integrate import propagate
+
+    model = build_model(EARTH_MOON, family, 13)
+    orbit = model.orbit(0.03, samples=8)
+    times = orbit.phases / orbit.frequency
+    flown = propagate(orbit.state, times[-1], EARTH_MOON, rtol=1e-13, atol=1e-13, times=times).trajectory
+    assert np.abs(flown - orbit.trajectory).max() < 1e-12
+
+
+def test_radial_master_agrees_with_tangential_on_the_same_orbit():
+    # the same true orbit described from either axis: same period at the same Jacobi constant
+    tang = build_model(EARTH_MOON, "short", 11, "tangential").orbit(0.01)
+    rad = build_model(EARTH_MOON, "short", 11, "radial")
+    # find the radial amplitude with the tangential orbit's Jacobi constant by bisection
+    lo, hi = 1e-4, 0.02
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if rad.orbit(mid).jacobi_constant > tang.jacobi_constant:
+            lo = mid
+        else:
+            hi = mid
+    assert rad.orbit(lo).period == pytest.approx(tang.period, rel=1e-11)
+
+
+def test_amplitude_past_radius_warns_then_fails():
+    model = build_model(EARTH_MOON, "long", 25)
+    radius = model.radius_of_convergence
+    assert 0.1 < radius < 0.3
+    assert model.orbit(0.5 * radius).warnings == ()
+    assert any("radius of convergence" in w for w in model.orbit(1.2 * radius).warnings)
+    with pytest.raises(NumericalFailure, match="radius of convergence"):
+        model.orbit(2.5 * radius)
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.01, math.nan, math.inf])
+def test_bad_amplitude(bad):
+    with pytest.raises(InputError, match="amplitude"):
+        build_model(EARTH_MOON, "long", 3).orbit(bad)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(order=0), "order"), (dict(order=2.5), "order"), (dict(order=True), "order"),
+    (dict(family="medium"), "family"), (dict(master="normal"), "master"),
+    (dict(mass_ratio=0.05), "Routh"), (dict(mass_ratio=math.nan), "mass_ratio"),
+    (dict(mass_ratio=-0.1), "mass_ratio"),
+])
+def test_bad_model_parameters(kwargs, match):
+    args = dict(mass_ratio=EARTH_MOON, family="long", order=3)
+    args.update(kwargs)
+    with pytest.raises(InputError, match=match):
+        build_model(**args)

@@ -1,0 +1,35 @@
+"""The sympy closed forms at third order against the numeric relation engine."""
+
+import numpy as np
+import pytest
+
+from orbits import symbolic
+from orbits.expansion import force_expansion
+from orbits.relations import build_relations, homological_matrix
+
+
+@pytest.mark.parametrize("family", ["long", "short"])
+@pytest.mark.parametrize("master", ["tangential", "radial"])
+def test_closed_forms_match_numeric_engine(mass_ratio, family, master):
+    exp = force_expansion(mass_ratio, 3, master)
+    rel = build_relations(exp, family, 3)
+    closed = symbolic.third_order_numeric(exp, family)
+    # a float64 solve loses about eps * condition: 1e-12 or better except for the radial master
+    # on the long family, whose degree-3 system has a condition number up to 1e6 (mu = 0.001)
+    w2 = rel.frequency ** 2
+    a = rel.f1[0, 1]
+    condition = max(np.linalg.cond(homological_matrix(n, w2, a, exp.k2)) for n in (2, 3))
+    tol = max(1e-12, 1e-15 * condition)
+    for name, arr in (("F1", rel.f1), ("F2", rel.f2), ("g", rel.g)):
+        table = closed[name]
+        for i in range(4):
+            for j in range(4 - i):
+                value = table.get((i, j), 0.0)
+                assert arr[i, j] == pytest.approx(value, rel=tol, abs=tol)
+
+
+def test_closed_forms_are_in_the_papers_symbols():
+    sym = symbolic.third_order_relations()
+    names = {s.name for expr in sym["coefficients"].values() for s in expr.free_symbols}
+    assert {"k1", "k2", "omega", "a", "alpha_20", "beta_11"} <= names
+    assert all(n[0] in "kaobpq" for n in names)
