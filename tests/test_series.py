@@ -121,3 +121,20 @@ def test_bad_model_parameters(kwargs, match):
     args.update(kwargs)
     with pytest.raises(InputError, match=match):
         build_model(**args)
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_papers_even_only_reduced_equation_gives_a_worse_period(family):
+    # Eq. (42) keeps only even powers of xi'; the odd ones shift w_2 (by 6 % on the long
+    # family, 23 % on the short for Earth-Moon) and so the period, against the true orbit
+    from orbits.lindstedt import lindstedt_poincare
+
+    model = build_model(EARTH_MOON, family, 3)
+    even = model.relations.g.copy()
+    even[:, 1::2] = 0.0
+    even_series = lindstedt_poincare(even, 3)
+    orbit = model.orbit(0.01)
+    true = verify_orbit(orbit.state, orbit.period, EARTH_MOON, correct=True).true_orbit
+    full_error = abs(orbit.period - true.period)
+    even_error = abs(2 * math.pi / even_series.frequency(0.01) - true.period)
+    assert even_error > 50 * full_error
