@@ -7,16 +7,15 @@ one line on stderr naming the parameter and its allowed range.
 """
 
 import csv
-import importlib.metadata
 import io
 import os
 import sys
-import tempfile
 
 import numpy as np
 
 from orbits.cli import (OneLineParser, add_json, emit, finite_float, number_list, positive_int,
                         run)
+from orbits.files import atomic_write_text, package_version
 
 from . import discrete, rotors, sandwich, timoshenko
 
@@ -342,16 +341,7 @@ def _write_csv_atomic(path, comments, rows):
     writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=".csv")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(buf.getvalue())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_text(path, buf.getvalue())
 
 
 def write_paper_tables(out_dir):
@@ -361,7 +351,7 @@ def write_paper_tables(out_dir):
     """
     if not os.path.isdir(out_dir):
         raise ValueError(f"--out must be an existing directory, got {out_dir!r}")
-    version = importlib.metadata.version("l4orbits")
+    version = package_version()
     command = f"linear-modes paper-tables --out {out_dir}"
     beam = sandwich.SandwichBeam()
     t1 = os.path.join(out_dir, "paper_table1.csv")

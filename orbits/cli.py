@@ -539,10 +539,16 @@ def _add_convergence(sub):
     add_json(p)
 
     def handler(args):
+        import os
+
         mu = mass_ratio_of(args, l4=True)
+        # fail before the sweep, not after it
+        for option, path in (("--csv", args.csv), ("--plot", args.plot)):
+            if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
+                raise ValueError(f"{option}: the directory of {path!r} does not exist")
         if args.plot:
             try:
-                import matplotlib  # noqa: F401  (fail before the sweep, not after)
+                import matplotlib  # noqa: F401
             except ImportError as exc:
                 raise ValueError(f"--plot needs matplotlib ({exc})") from None
         command = (f"orbits convergence --mass-ratio {mu!r} --family {args.family} "
@@ -561,15 +567,20 @@ def _add_convergence(sub):
             else:
                 rows = studies.convergence_sweep(mu, args.family, args.orders, args.amplitudes,
                                                  correct=args.correct, progress=bar)
-        studies.write_convergence_csv(rows, args.csv, command=command, parameters=parameters)
-        if args.plot:
-            from . import plotting
-            plotting.plot_convergence(rows, args.plot)
+        try:
+            studies.write_convergence_csv(rows, args.csv, command=command, parameters=parameters)
+            if args.plot:
+                from . import plotting
+                plotting.plot_convergence(rows, args.plot)
+        except OSError as exc:
+            raise ValueError(f"cannot write {exc.filename or args.csv!r}: {exc.strerror or exc}") \
+                from None
         failed = int((rows["status"] == "failed").sum())
         payload = {
             "mass_ratio": mu, "family": args.family, "frame": "synodic", "csv": args.csv,
             "plot": args.plot, "failed": failed,
-            "rows": [{name: (None if isinstance(row[name], float) and math.isnan(row[name])
+            # NaN (not reached) and inf (a radius estimate without growth) become null
+            "rows": [{name: (None if isinstance(row[name], float) and not math.isfinite(row[name])
                              else row[name].item() if hasattr(row[name], "item") else row[name])
                       for name in studies.COLUMNS} for row in rows],
         }
@@ -599,7 +610,8 @@ def _add_data(sub):
                     + ", ".join(data.FILES) + " (the convergence table of both families with "
                     "the correction against the true orbit, the long- and short-period family "
                     "tables seeded with the order-9 series orbit, and the 3rd-order relation and "
-                    "reduced-equation coefficients from the numeric engine beside the sympy route). "
+                    "reduced-equation coefficients from the numeric engine beside the sympy "
+                    "route).  "
                     "Every file has '#' provenance lines (package version, command, parameters) "
                     "and is written atomically.",
     )
@@ -618,14 +630,18 @@ def _add_data(sub):
 
         command = f"orbits data --out {args.out}" + (" --quick" if args.quick else "")
         start = time.perf_counter()
-        with studies.ProgressBar("data ", quiet=args.quiet) as bar:
-            if args.workers > 1:
-                with studies.process_pool(args.workers) as pool:
-                    paths = data.generate_data(args.out, quick=args.quick, executor=pool,
-                                               progress=bar, command=command)
-            else:
-                paths = data.generate_data(args.out, quick=args.quick, progress=bar,
-                                           command=command)
+        try:
+            with studies.ProgressBar("data ", quiet=args.quiet) as bar:
+                if args.workers > 1:
+                    with studies.process_pool(args.workers) as pool:
+                        paths = data.generate_data(args.out, quick=args.quick, executor=pool,
+                                                   progress=bar, command=command)
+                else:
+                    paths = data.generate_data(args.out, quick=args.quick, progress=bar,
+                                               command=command)
+        except OSError as exc:
+            raise ValueError(f"--out: cannot write {exc.filename or args.out!r}: "
+                             f"{exc.strerror or exc}") from None
         elapsed = time.perf_counter() - start
         payload = {"out": args.out, "files": list(paths), "seconds": elapsed, "quick": args.quick}
         emit(args, payload, [f"wrote {path}" for path in paths] + [f"in {elapsed:.1f} s"])

@@ -8,7 +8,8 @@ nondimensional units:
     correction against the true orbit): closure, period and state errors by order and amplitude.
 ``earth-moon_long_family.csv``, ``earth-moon_short_family.csv``
     The long- and short-period families of L4 (:func:`orbits.continuation.follow_family`),
-    seeded with the order-9 series orbit at a small amplitude.
+    seeded with the order-9 series orbit at a small amplitude and followed to the first
+    bifurcation or resonance of order q <= 4.
 ``earth-moon_third_order.csv``
     The 3rd-order relations eta = F1(xi, xi'), eta' = F2(xi, xi') and the reduced equation
     xi'' = g(xi, xi') of both families, every coefficient from the numeric engine
@@ -23,7 +24,7 @@ import csv
 import io
 import os
 
-from . import continuation, cr3bp, files, studies, symbolic
+from . import continuation, cr3bp, files, studies
 from .errors import InputError
 from .polynomials import monomials
 from .series import build_model
@@ -33,7 +34,7 @@ SYSTEM = "earth-moon"
 PARAMETERS = dict(
     orders=(1, 3, 5, 7, 9, 11, 13),
     amplitudes=(0.005, 0.01, 0.02, 0.05, 0.1, 0.2),
-    family_count=40,
+    family_count=200,  # an upper bound: both families end at a resonance (q <= 4) before it
     family_step=0.02,
     seed_order=9,
     seed_amplitude=0.01,
@@ -82,6 +83,8 @@ def third_order_rows(mass_ratio, family):
         ``paper_coefficients()`` is applied in ``paper_name`` rows: S1 = -g_10), ``sympy`` the
         closed form evaluated, ``difference`` their difference.
     """
+    from . import symbolic  # sympy: imported only here, not whenever the CLI starts
+
     model = build_model(mass_ratio, family, 3)
     rel = model.relations
     sym = symbolic.third_order_numeric(model.expansion, family)

@@ -3,10 +3,18 @@
 Every plot is in the synodic barycentric frame, nondimensional units (see :mod:`orbits.cr3bp`).
 """
 
-import os
-import tempfile
+import io
 
 import numpy as np
+
+from .files import atomic_write_bytes
+
+
+def _save(fig, path, dpi):
+    """Render ``fig`` as PNG and write it atomically (see :mod:`orbits.files`)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return atomic_write_bytes(path, buf.getvalue())
 
 
 def plot_family(family, path, samples=400, dpi=120):
@@ -16,7 +24,7 @@ def plot_family(family, path, samples=400, dpi=120):
     ----------
     family : orbits.continuation.Family
     path : str or os.PathLike
-        PNG file to write (atomically: temporary file in the same directory, then ``os.replace``).
+        PNG file to write (atomically, see :mod:`orbits.files`).
     samples : int
         Points per drawn orbit.
     dpi : int
@@ -60,20 +68,7 @@ def plot_family(family, path, samples=400, dpi=120):
     ax_tc.legend(loc="best", fontsize=8)
     fig.tight_layout()
 
-    path = os.fspath(path)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png",
-                               dir=os.path.dirname(os.path.abspath(path)))
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=dpi)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    return _save(fig, path, dpi)
 
 
 def plot_convergence(rows, path, dpi=120):
@@ -97,12 +92,8 @@ def plot_convergence(rows, path, dpi=120):
     str
         The path written.
     """
-    import io
-
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-
-    from . import files
 
     rows = np.asarray(rows)
     panels = [("closure_error", "log10 closure error |X(T) - X0| / |X0 - X_L4|")]
@@ -124,7 +115,8 @@ def plot_convergence(rows, path, dpi=120):
                 # an exact zero would be -inf: put it at the floor of double precision
                 err = np.where(err == 0.0, 1e-17, err)
                 ok = np.isfinite(err)
-                tag = f"eps = {amp:g}" if len(groups) == 1 else f"{fam}, mu = {mu:.6g}, eps = {amp:g}"
+                tag = (f"eps = {amp:g}" if len(groups) == 1
+                       else f"{fam}, mu = {mu:.6g}, eps = {amp:g}")
                 ax.plot(line["order"][ok], np.log10(err[ok]), "o-", ms=4, label=tag)
         ax.set_xlabel("series order N")
         ax.set_ylabel(label)
@@ -134,6 +126,4 @@ def plot_convergence(rows, path, dpi=120):
     axes[0].set_title(f"order convergence: {title}")
     axes[0].legend(loc="best", fontsize=8)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return files.atomic_write_bytes(path, buf.getvalue())
+    return _save(fig, path, dpi)

@@ -358,16 +358,18 @@ class ProgressBar:
         self.enabled = not quiet and bool(isatty and isatty())
         self.label, self.delay, self.width = label, delay, width
         self.start = time.monotonic()
+        self.last = -math.inf
         self.drawn = False
 
     def __call__(self, done, total):
         if not self.enabled:
             return
         elapsed = time.monotonic() - self.start
-        if elapsed < self.delay and done < total:
-            return
-        if elapsed < self.delay and not self.drawn:
-            return  # finished before the delay: stay silent
+        if elapsed < self.delay:
+            return  # short sweeps stay silent
+        if done < total and elapsed - self.last < 0.1:
+            return  # at most ten redraws a second
+        self.last = elapsed
         filled = int(self.width * done / max(total, 1))
         self.stream.write(f"\r{self.label}[{'#' * filled}{'.' * (self.width - filled)}] "
                           f"{done}/{total} {elapsed:.1f} s")
