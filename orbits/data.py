@@ -115,7 +115,8 @@ def _third_order_text(mass_ratio, command, parameters):
             "3rd-order invariant relations and reduced equation of L4 (orbits.data)", command,
             parameters,
             [f"mass_ratio={mass_ratio!r}; u = xi, v = xi' on the tangential principal axis at L4 "
-             "(master), eta the radial one (orbits.cr3bp), nondimensional",
+             "(master), eta along it turned +90 degrees, i.e. minus the radial axis (orbits.cr3bp); "
+             "nondimensional, v = d xi / dt in synodic time",
              "relation F1: eta = sum c u^i v^j; F2: eta' = sum c u^i v^j; g: xi'' = sum c u^i v^j",
              "relation paper: the paper's Eq. (42) u'' + S1 u = S2 u^2 + S3 v^2 + S4 u v^2 + "
              "S5 u^3 (S1 = -g_10, the others the g coefficients of the same monomials)",
