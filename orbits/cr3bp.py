@@ -35,6 +35,7 @@ import math
 
 import numpy as np
 
+from .checks import check_finite, check_number, check_state, check_states
 from .errors import InputError
 
 #: Routh's critical mass ratio: L4 is linearly stable only for mu below it.
@@ -56,14 +57,6 @@ SYSTEMS = {
 
 FAMILIES = ("long", "short")
 MASTER_AXES = ("tangential", "radial")
-
-
-def check_finite(name, value):
-    """Return ``value`` as a float array, or raise naming ``name`` if any entry is not finite."""
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {value!r}")
-    return arr
 
 
 def check_mass_ratio(mass_ratio, l4=False):
@@ -111,14 +104,6 @@ def check_master(master):
     return master
 
 
-def check_state(state, name="state"):
-    """A finite planar state (x, y, vx, vy) as a float array of shape (4,)."""
-    arr = check_finite(name, state)
-    if arr.shape != (4,):
-        raise InputError(f"{name} must be four numbers (x, y, vx, vy), got shape {arr.shape}")
-    return arr
-
-
 def l4_position(mass_ratio):
     """Position of L4 in the synodic frame: (1/2 - mu, sqrt(3)/2)."""
     mu = check_mass_ratio(mass_ratio)
@@ -131,9 +116,11 @@ def l4_state(mass_ratio):
 
 
 def effective_potential(position, mass_ratio):
-    """Omega(x, y) = (x^2 + y^2)/2 + (1 - mu)/r1 + mu/r2; ``position[..., :2]`` in synodic units."""
+    """Omega(x, y) = (x^2 + y^2)/2 + (1 - mu)/r1 + mu/r2 at positions ``(..., 2)`` (synodic)."""
     mu = check_mass_ratio(mass_ratio)
-    p = np.asarray(position, dtype=float)
+    p = check_finite("position", position)
+    if p.ndim == 0 or p.shape[-1] != 2:
+        raise InputError(f"position must have shape (..., 2) for (x, y), got shape {p.shape}")
     x, y = p[..., 0], p[..., 1]
     r1 = np.hypot(x + mu, y)
     r2 = np.hypot(x - 1.0 + mu, y)
@@ -142,14 +129,14 @@ def effective_potential(position, mass_ratio):
 
 def jacobi_constant(state, mass_ratio):
     """Jacobi constant C = 2 Omega - v^2 of states ``(..., 4)`` in the synodic frame."""
-    s = np.asarray(state, dtype=float)
+    s = check_states(state)
     return 2.0 * effective_potential(s[..., :2], mass_ratio) - (s[..., 2] ** 2 + s[..., 3] ** 2)
 
 
 def acceleration(state, mass_ratio):
     """Time derivative (vx, vy, ax, ay) of a synodic state (reference NumPy implementation)."""
     mu = check_mass_ratio(mass_ratio)
-    x, y, vx, vy = np.asarray(state, dtype=float)
+    x, y, vx, vy = check_state(state)
     dx1, dx2 = x + mu, x - 1.0 + mu
     r1c = (dx1 * dx1 + y * y) ** 1.5
     r2c = (dx2 * dx2 + y * y) ** 1.5
@@ -217,7 +204,7 @@ def principal_frame(mass_ratio, master="tangential"):
 def synodic_to_principal(state, mass_ratio, master="tangential"):
     """Synodic states ``(..., 4)`` to principal-axis states (xi, eta, xi', eta') about L4."""
     rot, _, _ = principal_frame(mass_ratio, master)
-    s = np.asarray(state, dtype=float)
+    s = check_states(state)
     out = np.empty_like(s)
     out[..., :2] = (s[..., :2] - l4_position(mass_ratio)) @ rot
     out[..., 2:] = s[..., 2:] @ rot
@@ -227,7 +214,7 @@ def synodic_to_principal(state, mass_ratio, master="tangential"):
 def principal_to_synodic(state, mass_ratio, master="tangential"):
     """Principal-axis states (xi, eta, xi', eta') about L4 to synodic states ``(..., 4)``."""
     rot, _, _ = principal_frame(mass_ratio, master)
-    s = np.asarray(state, dtype=float)
+    s = check_states(state)
     out = np.empty_like(s)
     out[..., :2] = s[..., :2] @ rot.T + l4_position(mass_ratio)
     out[..., 2:] = s[..., 2:] @ rot.T
@@ -260,19 +247,34 @@ class LinearModes:
         return self.frequency_short if check_family(family) == "long" else self.frequency_long
 
 
+def mode_frequencies(k1, k2):
+    """Linear frequencies (long, short) of ``xi'' - 2 eta' + k1 xi = 0, eta'' + 2 xi' + k2 eta = 0``:
+    the roots of ``w^4 - (k1 + k2 + 4) w^2 + k1 k2 = 0`` (``k1 k2 = 27 mu (1 - mu) / 4`` and
+    ``k1 + k2 = -3`` at L4)."""
+    s, p = k1 + k2 + 4.0, k1 * k2
+    root = math.sqrt(s * s - 4.0 * p)
+    big = (s + root) / 2.0
+    return math.sqrt(p / big), math.sqrt(big)  # the smaller root from the product: accurate for tiny p
+
+
+def slave_ratio(frequency, k1):
+    """``a`` of the linear mode ``eta = a xi'`` at frequency w: ``a = (w^2 - k1) / (2 w^2)``.
+
+    From the xi equation with ``xi = cos wt``: ``-w^2 + 2 a w^2 + k1 = 0``.
+    """
+    w2 = frequency * frequency
+    return (w2 - k1) / (2.0 * w2)
+
+
 def linear_modes(mass_ratio):
     """Frequencies and mode shapes of the linearised motion about L4 (requires mu < Routh)."""
     mu = check_mass_ratio(mass_ratio, l4=True)
-    root = math.sqrt(1.0 - 27.0 * mu * (1.0 - mu))
-    w_long = math.sqrt((1.0 - root) / 2.0)
-    w_short = math.sqrt((1.0 + root) / 2.0)
-    rot, k1, _ = principal_frame(mu, "tangential")
+    rot, k1, k2 = principal_frame(mu, "tangential")
+    w_long, w_short = mode_frequencies(k1, k2)
     shapes = []
     for w in (w_long, w_short):
-        # xi = cos wt, eta = a2 xi' (see relations.linear_relation)
-        a2 = (w * w - k1) / (2.0 * w * w)
-        xi, eta = 1.0, a2 * 1j * w
-        pos = rot @ np.array([xi, eta])
+        # xi = cos wt, eta = a xi'
+        pos = rot @ np.array([1.0, slave_ratio(w, k1) * 1j * w])
         shapes.append(np.concatenate([pos, 1j * w * pos]))
     return LinearModes(w_long, w_short, shapes[0], shapes[1])
 
@@ -291,7 +293,6 @@ def linear_orbit_state(mass_ratio, family, amplitude, phase=0.0):
     """
     modes = linear_modes(mass_ratio)
     shape = modes.shape_long if check_family(family) == "long" else modes.shape_short
-    amp = float(check_finite("amplitude", amplitude))
-    if amp < 0.0:
-        raise InputError(f"amplitude must be >= 0, got {amplitude!r}")
-    return l4_state(mass_ratio) + amp * np.real(shape * np.exp(1j * phase))
+    amp = check_number("amplitude", amplitude, low=0.0)
+    phase = check_finite("phase", phase)
+    return l4_state(mass_ratio) + amp * np.real(np.multiply.outer(np.exp(1j * phase), shape))

@@ -23,7 +23,7 @@ import numpy as np
 
 from . import cr3bp
 from . import polynomials as poly
-from .errors import InputError
+from .checks import check_integer
 
 
 @dataclass(frozen=True)
@@ -56,13 +56,11 @@ class ForceExpansion:
 
 
 def _inverse_distance(d0_dot_axes, degree):
-    """Coefficients of 1/|d0 + xi e1 + eta e2| to ``degree`` (``d0_dot_axes = (d0.e1, d0.e2)``)."""
+    """Coefficients of 1/|d0 + xi e1 + eta e2| to ``degree`` >= 2 (``d0_dot_axes = (d0.e1, d0.e2)``)."""
     x_lin = poly.zeros(degree)
-    if degree >= 1:
-        x_lin[1, 0], x_lin[0, 1] = -d0_dot_axes[0], -d0_dot_axes[1]
+    x_lin[1, 0], x_lin[0, 1] = -d0_dot_axes[0], -d0_dot_axes[1]
     rho2 = poly.zeros(degree)
-    if degree >= 2:
-        rho2[2, 0] = rho2[0, 2] = 1.0
+    rho2[2, 0] = rho2[0, 2] = 1.0
     prev, cur = poly.zeros(degree), x_lin.copy()
     prev[0, 0] = 1.0
     total = prev + cur
@@ -70,20 +68,20 @@ def _inverse_distance(d0_dot_axes, degree):
         nxt = ((2 * n + 1) * poly.multiply(x_lin, cur) - n * poly.multiply(rho2, prev)) / (n + 1)
         total += nxt
         prev, cur = cur, nxt
-    return poly.truncate(total, degree) if degree >= 1 else total[:1, :1]
+    return total
 
 
 def effective_potential_expansion(mass_ratio, degree, master="tangential"):
-    """Coefficients of Omega(xi, eta) about L4 to total ``degree`` in the principal-axis frame."""
+    """Coefficients of Omega(xi, eta) about L4 to total ``degree`` (>= 2) in the principal-axis
+    frame (layout of :mod:`orbits.polynomials`)."""
     mu = cr3bp.check_mass_ratio(mass_ratio)
+    degree = check_integer("degree", degree, 2)
     rot, _, _ = cr3bp.principal_frame(mu, master)
     l4 = cr3bp.l4_position(mu)
     omega = poly.zeros(degree)
     omega[0, 0] = 0.5 * l4 @ l4
-    if degree >= 1:
-        omega[1, 0], omega[0, 1] = l4 @ rot[:, 0], l4 @ rot[:, 1]
-    if degree >= 2:
-        omega[2, 0] = omega[0, 2] = 0.5
+    omega[1, 0], omega[0, 1] = l4 @ rot[:, 0], l4 @ rot[:, 1]
+    omega[2, 0] = omega[0, 2] = 0.5
     for mass, primary in ((1.0 - mu, np.array([-mu, 0.0])), (mu, np.array([1.0 - mu, 0.0]))):
         d0 = l4 - primary
         d0 = d0 / np.linalg.norm(d0)  # |d0| = 1 exactly in theory; normalise away rounding
@@ -109,8 +107,7 @@ def force_expansion(mass_ratio, degree, master="tangential"):
     """
     mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
     cr3bp.check_master(master)
-    if not isinstance(degree, (int, np.integer)) or degree < 1:
-        raise InputError(f"degree must be an integer >= 1, got {degree!r}")
+    degree = check_integer("degree", degree)
     omega = effective_potential_expansion(mu, degree + 1, master)
     d_xi = poly.derivative(omega, 0)[: degree + 1, : degree + 1]
     d_eta = poly.derivative(omega, 1)[: degree + 1, : degree + 1]
@@ -121,4 +118,4 @@ def force_expansion(mass_ratio, degree, master="tangential"):
     for arr in (n1, n2):
         arr[0, 0] = arr[1, 0] = arr[0, 1] = 0.0
     rot, _, _ = cr3bp.principal_frame(mu, master)
-    return ForceExpansion(mu, master, int(degree), float(k1), float(k2), n1, n2, rot)
+    return ForceExpansion(mu, master, degree, float(k1), float(k2), n1, n2, rot)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import check_integer
 from .errors import InputError
 
 
@@ -99,14 +100,11 @@ def lindstedt_poincare(g, order):
     -------
     LindstedtSeries
     """
-    deg = g.shape[0] - 1
-    if not isinstance(order, (int, np.integer)) or not 1 <= order <= deg:
-        raise InputError(f"order must be an integer in [1, {deg}], got {order!r}")
+    n_ord = check_integer("order", order, 1, g.shape[0] - 1)
     if not g[1, 0] < 0.0:
         raise InputError(f"g[1, 0] = -w0^2 must be negative (a centre), got {g[1, 0]!r}")
     if g[0, 0] != 0.0 or abs(g[0, 1]) > 1e-12 * abs(g[1, 0]):
         raise InputError("g must have no constant term and no linear u' term")
-    n_ord = order
     w0sq = -g[1, 0]
     m = 2 * n_ord + 2
     tau = 2.0 * np.pi * np.arange(m) / m
@@ -133,6 +131,17 @@ def lindstedt_poincare(g, order):
     for d in range(2, n_ord + 1):
         for i in range(d + 1):
             powers[(i, d - i)] = np.zeros((n_ord + 1, m))
+    # an overflow (a near-resonant or extreme case) is caught by the caller's finiteness check
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        _solve_orders(g, n_ord, w0sq, m, tau, harm, x, dx, ddx, y, w, wsq, cos_c, sin_c, sine_res,
+                      rhs_norms, terms, powers)
+    w[n_ord] = 0.0
+    return LindstedtSeries(n_ord, w, cos_c, sin_c, sine_res, rhs_norms)
+
+
+def _solve_orders(g, n_ord, w0sq, m, tau, harm, x, dx, ddx, y, w, wsq, cos_c, sin_c, sine_res,
+                  rhs_norms, terms, powers):
+    """Orders 2..N of the series, filling the arrays in place (see the module docstring)."""
     for k in range(2, n_ord + 1):
         # order-k coefficient of every power x^i y^j, degree by degree (each needs orders < k)
         for d in range(2, k + 1):
@@ -167,5 +176,3 @@ def lindstedt_poincare(g, order):
         dx[k] = np.cos(ang) @ (nh * sin_c[k, :k + 1]) - np.sin(ang) @ (nh * cos_c[k, :k + 1])
         ddx[k] = -(np.cos(ang) @ (nh ** 2 * cos_c[k, :k + 1]) + np.sin(ang) @ (nh ** 2 * sin_c[k, :k + 1]))
         y[k] = sum(w[ell] * dx[k - ell] for ell in range(k))
-    w[n_ord] = 0.0
-    return LindstedtSeries(int(n_ord), w, cos_c, sin_c, sine_res, rhs_norms)

@@ -52,12 +52,6 @@ def truncate(a, degree):
     return np.where(i + j <= degree, a, 0.0)
 
 
-def homogeneous_part(a, degree):
-    """Keep only the terms of total degree exactly ``degree``."""
-    i, j = np.indices(a.shape)
-    return np.where(i + j == degree, a, 0.0)
-
-
 def derivative(a, variable):
     """Partial derivative with respect to ``x`` (variable 0) or ``y`` (variable 1)."""
     out = np.zeros_like(a)

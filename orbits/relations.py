@@ -40,24 +40,16 @@ import math
 import numpy as np
 
 from . import polynomials as poly
-from .cr3bp import check_family
-from .errors import InputError, NumericalFailure
+from .checks import check_integer
+from .cr3bp import check_family, mode_frequencies, slave_ratio
+from .errors import NumericalFailure
 from .expansion import ForceExpansion
 
-#: Relative small divisor |m w - w_other| / w_other below which the relations are refused.
+#: Small divisor |m w - w_other| relative to the larger frequency below which the relations are
+#: refused (an internal resonance, or a long-period frequency too small to resolve).
 RESONANCE_FAILURE = 1e-9
 #: Relative small divisor below which a warning is issued.
 RESONANCE_WARNING = 1e-2
-
-
-def mode_frequencies(k1, k2):
-    """Linear frequencies (long, short) from the stiffnesses: roots of
-    ``w^4 - (k1 + k2 + 4) w^2 + k1 k2 = 0``."""
-    s, p = k1 + k2 + 4.0, k1 * k2
-    root = math.sqrt(s * s - 4.0 * p)
-    # the smaller root from the product, for accuracy when p is tiny
-    big = (s + root) / 2.0
-    return math.sqrt(p / big), math.sqrt(big)
 
 
 @dataclass(frozen=True)
@@ -76,7 +68,8 @@ class Relations:
     f1, f2, g : ndarray (N + 1, N + 1)
         Coefficients in ``(u, v) = (xi, xi')``: ``eta = F1``, ``eta' = F2``, ``xi'' = g``.
     small_divisor : float
-        Smallest ``|m w - w_other|`` met over degrees 2..N (inf for N = 1).
+        Smallest ``|m w - w_other|`` met over degrees 2..N (inf for N = 1); warned about below
+        1e-2 and refused below 1e-9 relative to ``max(w, w_other)``.
     small_divisor_degree : int
         Degree where it was met (0 for N = 1).
     warnings : tuple of str
@@ -187,43 +180,51 @@ def build_relations(expansion, family, degree=None):
     check_family(family)
     if degree is None:
         degree = expansion.degree
-    if not isinstance(degree, (int, np.integer)) or not 1 <= degree <= expansion.degree:
-        raise InputError(f"degree must be an integer in [1, {expansion.degree}], got {degree!r}")
+    degree = check_integer("degree", degree, 1, expansion.degree)
     k1, k2 = expansion.k1, expansion.k2
     w_long, w_short = mode_frequencies(k1, k2)
     w, w_other = (w_long, w_short) if family == "long" else (w_short, w_long)
     w2 = w * w
-    a = (w2 - k1) / (2.0 * w2)
+    a = slave_ratio(w, k1)
     size = degree + 1
     f1, f2 = np.zeros((size, size)), np.zeros((size, size))
-    if degree >= 1:
-        f1[0, 1], f2[1, 0] = a, -w2 * a
+    f1[0, 1], f2[1, 0] = a, -w2 * a
+    # divisors are measured against the larger frequency: for the short family m = 0 meets
+    # w_long itself, which vanishes with the mass ratio
+    scale = max(w, w_other)
     small, small_deg = math.inf, 0
     for n in range(2, degree + 1):
         for m in range(n, -1, -2):
             div = abs(m * w - w_other)
             if div < small:
                 small, small_deg = div, n
-        if small / w_other < RESONANCE_FAILURE:
+        if small / scale < RESONANCE_FAILURE:
             raise NumericalFailure(
-                f"internal resonance at degree {n}: |m w - w_other| = {small:.3e} "
-                f"(w = {w:.12g}, w_other = {w_other:.12g}); the {family}-period relations do not exist",
+                f"small divisor at degree {n}: |m w - w_other| = {small:.3e} (w = {w:.12g}, "
+                f"w_other = {w_other:.12g}): an internal resonance m w = w_other, or a long-period "
+                f"frequency too small to resolve; the {family}-period relations do not exist",
                 degree=n, small_divisor=small)
         r1, r2, _ = invariance_residual(f1, f2, expansion, n)
         rhs = -np.concatenate([_form(r1, n), _form(r2, n)])
         lhs = homological_matrix(n, w2, a, k2)
-        sol = np.linalg.solve(lhs, rhs)
+        try:
+            sol = np.linalg.solve(lhs, rhs)
+        except np.linalg.LinAlgError:
+            raise NumericalFailure(f"the degree-{n} relation system is singular (w = {w:.6g}, "
+                                   f"w_other = {w_other:.6g})", degree=n) from None
+        if not np.all(np.isfinite(sol)):
+            raise NumericalFailure(f"the degree-{n} relation coefficients overflowed", degree=n)
         for j in range(n + 1):
             f1[n - j, j] = sol[j]
             f2[n - j, j] = sol[n + 1 + j]
     _, _, g = invariance_residual(f1, f2, expansion, degree)
     g[0, 1] = 0.0  # exactly 2 b2 = 0 for the mode chosen at degree 1
     warnings = []
-    if small / w_other < RESONANCE_WARNING:
+    if small / scale < RESONANCE_WARNING:
         warnings.append(
             f"near internal resonance: smallest divisor |m w - w_other| = {small:.3e} at degree "
-            f"{small_deg} (relative {small / w_other:.2e}); high-degree coefficients are amplified")
-    return Relations(family, int(degree), w, w_other, f1, f2, g, expansion, small, small_deg,
+            f"{small_deg} (relative {small / scale:.2e}); high-degree coefficients are amplified")
+    return Relations(family, degree, w, w_other, f1, f2, g, expansion, small, small_deg,
                      tuple(warnings))
 
 

@@ -25,7 +25,8 @@ import numpy as np
 
 from . import cr3bp
 from . import polynomials as poly
-from .errors import InputError, NumericalFailure
+from .checks import check_finite, check_integer, check_positive
+from .errors import NumericalFailure
 from .expansion import ForceExpansion, force_expansion
 from .lindstedt import LindstedtSeries, lindstedt_poincare
 from .relations import Relations, build_relations
@@ -34,6 +35,9 @@ from .relations import Relations, build_relations
 RADIUS_WARNING = 1.0
 #: Amplitude / estimated radius of convergence above which no orbit is returned.
 RADIUS_FAILURE = 2.0
+#: Relative sine-secular residual above which the build warns that the truncated reduced
+#: equation is not a centre to rounding (see :mod:`orbits.lindstedt`).
+SINE_RESIDUAL_WARNING = 1e-6
 
 
 @dataclass(frozen=True)
@@ -100,12 +104,7 @@ class L4Model:
 
     def check_amplitude(self, amplitude):
         """Validate eps and return (eps, warnings) or raise past the series' convergence."""
-        try:
-            eps = float(amplitude)
-        except (TypeError, ValueError):
-            raise InputError(f"amplitude must be a number > 0, got {amplitude!r}") from None
-        if not math.isfinite(eps) or eps <= 0.0:
-            raise InputError(f"amplitude must be finite and > 0, got {amplitude!r}")
+        eps = check_positive("amplitude", amplitude)
         ratio = eps / self.radius_of_convergence
         if ratio > RADIUS_FAILURE:
             raise NumericalFailure(
@@ -132,7 +131,7 @@ class L4Model:
     def principal_state(self, amplitude, phase=0.0):
         """States (xi, eta, xi', eta') in the principal-axis frame at phases tau (radians)."""
         eps, _ = self.check_amplitude(amplitude)
-        return self._principal_state(eps, phase)
+        return self._principal_state(eps, check_finite("phase", phase))
 
     def _principal_state(self, eps, phase):
         x, dx = self.series.evaluate(eps, phase)
@@ -143,8 +142,8 @@ class L4Model:
     def state(self, amplitude, phase=0.0):
         """Synodic state(s) (x, y, vx, vy) at phase(s) tau = w t (radians)."""
         eps, _ = self.check_amplitude(amplitude)
-        return cr3bp.principal_to_synodic(self._principal_state(eps, phase), self.mass_ratio,
-                                          self.master)
+        return cr3bp.principal_to_synodic(self._principal_state(eps, check_finite("phase", phase)),
+                                          self.mass_ratio, self.master)
 
     def orbit(self, amplitude, samples=0):
         """The orbit at amplitude eps: period, state at phase 0, Jacobi constant, samples.
@@ -157,8 +156,7 @@ class L4Model:
             Number of equally spaced phases in [0, 2 pi) to evaluate (0 for none).
         """
         eps, warnings = self.check_amplitude(amplitude)
-        if samples < 0:
-            raise InputError(f"samples must be >= 0, got {samples!r}")
+        samples = check_integer("samples", samples, low=0)
         w = self.series.frequency(eps)
         if not w > 0.0:
             raise NumericalFailure(f"series frequency {w:g} is not positive at amplitude {eps:g}")
@@ -229,15 +227,28 @@ def build_model(mass_ratio, family="long", order=9, master="tangential"):
     mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
     cr3bp.check_family(family)
     cr3bp.check_master(master)
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-        raise InputError(f"order must be an integer >= 1, got {order!r}")
-    order = int(order)
+    order = check_integer("order", order)
     expansion = force_expansion(mu, order, master)
     relations = build_relations(expansion, family, order)
     series = lindstedt_poincare(relations.g, order)
+    if not (np.all(np.isfinite(series.cos)) and np.all(np.isfinite(series.sin))
+            and np.all(np.isfinite(series.frequencies))):
+        raise NumericalFailure(
+            f"the order-{order} {family} series of mu = {mu!r} is not finite (coefficients "
+            "overflowed; the mass ratio or the order is too extreme)")
     w = relations.frequency
     g_norms = np.array([sum(abs(relations.g[i, j]) * w ** j for i, j in poly.monomials(n))
                         for n in range(order + 1)])
     radius = min(estimate_radius(series.coefficient_norms()), estimate_radius(g_norms))
+    if not radius > 0.0:
+        raise NumericalFailure(f"the order-{order} {family} series of mu = {mu!r} has a zero "
+                               "radius of convergence (its coefficients grow without bound)")
+    warnings = list(relations.warnings)
+    sine = series.relative_sine_residual()
+    if sine > SINE_RESIDUAL_WARNING:
+        warnings.append(
+            f"relative sine-secular residual {sine:.2e} > {SINE_RESIDUAL_WARNING:g}: the truncated "
+            "reduced equation is not a centre to rounding (ill-conditioned relations; a "
+            "tangential master or a lower order is more accurate)")
     return L4Model(mu, family, order, master, expansion, relations, series, radius,
-                   relations.warnings)
+                   tuple(warnings))

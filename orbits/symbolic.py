@@ -12,6 +12,9 @@ from functools import lru_cache
 
 import sympy as sp
 
+from .cr3bp import check_family, mode_frequencies, slave_ratio
+from .errors import InputError
+
 U, V = sp.symbols("u v")
 K1, K2, W, A = sp.symbols("k1 k2 omega a")
 ALPHA = {(i, d - i): sp.Symbol(f"alpha_{i}{d - i}") for d in (2, 3) for i in range(d + 1)}
@@ -70,15 +73,17 @@ def third_order_relations():
 
 def substitute(expansion, family):
     """Numeric values for the symbols of :func:`third_order_relations` from a ForceExpansion."""
-    from .relations import mode_frequencies
-
+    check_family(family)
+    if expansion.degree < 3:
+        raise InputError(f"expansion.degree must be >= 3 for the third-order relations, "
+                         f"got {expansion.degree}")
     w_long, w_short = mode_frequencies(expansion.k1, expansion.k2)
     w = w_long if family == "long" else w_short
-    values = {K1: expansion.k1, K2: expansion.k2, W: w, A: (w * w - expansion.k1) / (2.0 * w * w)}
+    values = {K1: expansion.k1, K2: expansion.k2, W: w, A: slave_ratio(w, expansion.k1)}
     for (i, j), sym in ALPHA.items():
-        values[sym] = expansion.n1[i, j] if i + j <= expansion.degree else 0.0
+        values[sym] = expansion.n1[i, j]
     for (i, j), sym in BETA.items():
-        values[sym] = expansion.n2[i, j] if i + j <= expansion.degree else 0.0
+        values[sym] = expansion.n2[i, j]
     return values
 
 

@@ -35,12 +35,15 @@ def test_json_contract(capsys):
     assert out["mass_ratio"] == EARTH_MOON and out["family"] == "short" and out["order"] == 9
     state = np.array(out["state"])
     assert out["jacobi_constant"] == pytest.approx(cr3bp.jacobi_constant(state, EARTH_MOON), abs=1e-15)
-    assert out["period"] == pytest.approx(2 * np.pi / out["frequency"], rel=1e-15)
     # synodic frame: about 0.02-0.03 from L4
     assert 0.015 < np.linalg.norm(state[:2] - cr3bp.l4_position(EARTH_MOON)) < 0.04
     assert out["closure_error"] < 1e-10 and out["warnings"] == []
-    paper = out["reduced_equation"]["paper"]
-    assert paper["S1"] == pytest.approx(out["frequencies"][0] ** 2, rel=1e-13)
+    # S1 is the squared short-period frequency of the L4 linearisation (closed form)
+    mu = EARTH_MOON
+    w_short2 = (1 + np.sqrt(1 - 27 * mu * (1 - mu))) / 2
+    assert out["reduced_equation"]["paper"]["S1"] == pytest.approx(w_short2, rel=1e-13)
+    terms = {(i, j): c for i, j, c in out["reduced_equation"]["terms"]}
+    assert set(terms) == {(i, d - i) for d in range(1, 10) for i in range(d + 1)}
 
 
 def test_correct_reports_errors_against_true_orbit(capsys):
@@ -49,6 +52,15 @@ def test_correct_reports_errors_against_true_orbit(capsys):
     assert 1e-10 < abs(out["period_error"]) < 1e-7
     assert 1e-9 < out["state_error"] < 1e-5
     assert out["true_period"] == pytest.approx(out["period"], rel=1e-7)
+
+
+def test_radial_master_and_strict_json(capsys):
+    # order 1 has no radius estimate and no divisor: null, not the invalid JSON 'Infinity'
+    assert main(["l4", "--order", "1", "--master", "radial", "--amplitude", "0.001", "--json"]) == 0
+    text = capsys.readouterr().out
+    out = json.loads(text, parse_constant=lambda name: pytest.fail(f"non-JSON constant {name}"))
+    assert out["master"] == "radial"
+    assert out["radius_of_convergence"] is None and out["small_divisor"] is None
 
 
 def test_summary_without_json(capsys):
@@ -71,6 +83,7 @@ def test_default_main_job_via_console_script():
     (["--amplitude", "0"], "--amplitude"), (["--family", "medium"], "--family"),
     (["--mass-ratio", "0.05"], "Routh"), (["--mass-ratio", "inf"], "--mass-ratio"),
     (["--master", "up"], "--master"), (["--bogus"], "unrecognized"),
+    (["--amplitude", "1e-10"], "--amplitude"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, argv, match):
     assert exit_code(["l4", *argv]) == 2

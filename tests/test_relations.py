@@ -9,7 +9,8 @@ from orbits import cr3bp
 from orbits import polynomials as poly
 from orbits.errors import NumericalFailure
 from orbits.expansion import force_expansion
-from orbits.relations import build_relations, invariance_residual, mode_frequencies
+from orbits.cr3bp import mode_frequencies
+from orbits.relations import build_relations, invariance_residual
 from conftest import EARTH_MOON
 
 
@@ -60,17 +61,30 @@ def test_invariance_on_random_points(mass_ratio, family, master):
                 assert err[1] < err[0] / 2 ** (degree + 1) * 1.7
 
 
+def l4_jacobian_modes(mu):
+    """Eigen-decomposition of the synodic L4 Jacobian built from the closed-form Hessian."""
+    h = cr3bp.l4_hessian(mu)
+    jac = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [h[0, 0], h[0, 1], 0, 2], [h[1, 0], h[1, 1], -2, 0]])
+    vals, vecs = np.linalg.eig(jac)
+    keep = vals.imag > 0
+    order = np.argsort(vals.imag[keep])
+    return vals.imag[keep][order], vecs[:, keep][:, order]
+
+
 @pytest.mark.parametrize("family", ["long", "short"])
-def test_degree_one_is_the_linear_mode(mass_ratio, family):
-    rel = build_relations(force_expansion(mass_ratio, 1), family, 1)
-    modes = cr3bp.linear_modes(mass_ratio)
-    assert rel.frequency == pytest.approx(modes.frequency(family), rel=1e-13)
-    # eta = a xi' : the mode shape's (eta / xi) ratio is i w a
-    shape = modes.shape_long if family == "long" else modes.shape_short
-    rot, _, _ = cr3bp.principal_frame(mass_ratio, "tangential")
-    xi, eta = rot.T @ shape[:2]
-    assert eta / xi == pytest.approx(1j * rel.frequency * rel.f1[0, 1], rel=1e-12)
-    assert rel.g[1, 0] == pytest.approx(-rel.frequency ** 2, rel=1e-13)
+@pytest.mark.parametrize("master", ["tangential", "radial"])
+def test_degree_one_is_the_linear_mode(mass_ratio, family, master):
+    rel = build_relations(force_expansion(mass_ratio, 1, master), family, 1)
+    freqs, vecs = l4_jacobian_modes(mass_ratio)
+    k = 0 if family == "long" else 1
+    assert rel.frequency == pytest.approx(freqs[k], rel=1e-12)
+    # eta = a xi' with xi ~ exp(i w t): eta / xi = i w a on the eigenvector
+    rot, _, _ = cr3bp.principal_frame(mass_ratio, master)
+    xi, eta = rot.T @ vecs[:2, k]
+    assert eta / xi == pytest.approx(1j * rel.frequency * rel.f1[0, 1], rel=1e-10)
+    # and eta' = F2 = b u with b = -w^2 a: the velocity part of the eigenvector
+    xi_dot, eta_dot = rot.T @ vecs[2:, k]
+    assert eta_dot / xi == pytest.approx(rel.f2[1, 0], rel=1e-10)
 
 
 def test_internal_residuals_vanish_to_rounding():

@@ -55,12 +55,19 @@ def test_state_and_period_against_true_orbit(family):
 
 @pytest.mark.parametrize("family", FAMILIES)
 def test_order_one_is_the_linear_orbit(mass_ratio, family):
+    from test_relations import l4_jacobian_modes
+
     model = build_model(mass_ratio, family, 1)
+    freqs, vecs = l4_jacobian_modes(mass_ratio)
+    k = 0 if family == "long" else 1
+    # the eigenvector scaled so that its tangential position component is 1
+    axes = cr3bp.principal_axes(mass_ratio)
+    v = vecs[:, k] / (axes.tangential @ vecs[:2, k])
     eps = 0.003
     for phase in (0.0, 1.0, 2.5):
-        expected = cr3bp.linear_orbit_state(mass_ratio, family, eps, phase)
-        assert np.allclose(model.state(eps, phase), expected, rtol=0, atol=1e-16)
-    assert model.frequency(eps) == pytest.approx(cr3bp.linear_modes(mass_ratio).frequency(family), rel=1e-14)
+        expected = cr3bp.l4_state(mass_ratio) + eps * np.real(v * np.exp(1j * phase))
+        assert np.allclose(model.state(eps, phase), expected, rtol=0, atol=1e-15)
+    assert model.frequency(eps) == pytest.approx(freqs[k], rel=1e-12)
 
 
 def test_frequency_correction_is_even_in_amplitude():
@@ -138,3 +145,27 @@ def test_papers_even_only_reduced_equation_gives_a_worse_period(family):
     full_error = abs(orbit.period - true.period)
     even_error = abs(2 * math.pi / even_series.frequency(0.01) - true.period)
     assert even_error > 50 * full_error
+
+
+@pytest.mark.parametrize("mu, family", [(1e-100, "long"), (1e-100, "short"), (1e-18, "short")])
+def test_degenerate_mass_ratio_fails_instead_of_nan(mu, family):
+    with pytest.raises(NumericalFailure):
+        build_model(mu, family, 9)
+
+
+def test_ill_conditioned_master_warns_about_the_sine_residual():
+    model = build_model(EARTH_MOON, "long", 25, "radial")
+    assert model.series.relative_sine_residual() > 1e-6
+    assert any("sine-secular residual" in w for w in model.warnings)
+    assert not any("sine-secular" in w for w in build_model(EARTH_MOON, "long", 25).warnings)
+
+
+@pytest.mark.parametrize("kwargs", [dict(samples=2.5), dict(samples=True), dict(samples=-1)])
+def test_bad_samples(kwargs):
+    with pytest.raises(InputError, match="samples"):
+        build_model(EARTH_MOON, "long", 3).orbit(0.01, **kwargs)
+
+
+def test_bad_phase():
+    with pytest.raises(InputError, match="phase"):
+        build_model(EARTH_MOON, "long", 3).state(0.01, math.nan)

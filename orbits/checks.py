@@ -1,0 +1,85 @@
+"""Validation of user input: one rule per kind of parameter, one wording for every message.
+
+Each checker returns the value converted (float, int or float array) or raises
+:class:`~orbits.errors.InputError` with a message ``"<name> must be <allowed range>, got <value>"``.
+Booleans are refused where a number is expected (``True`` is an int to Python, not to a user).
+"""
+
+import math
+import numbers
+
+import numpy as np
+
+from .errors import InputError
+
+
+def _describe(low, high, low_open, high_open):
+    parts = []
+    if low is not None:
+        parts.append(f"{'>' if low_open else '>='} {low:g}")
+    if high is not None:
+        parts.append(f"{'<' if high_open else '<='} {high:g}")
+    return "finite" + ("" if not parts else " and " + " and ".join(parts))
+
+
+def check_number(name, value, low=None, high=None, low_open=False, high_open=False):
+    """A finite real number within optional bounds, as a float."""
+    rule = _describe(low, high, low_open, high_open)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.ndarray)):
+        raise InputError(f"{name} must be a number ({rule}), got {value!r}")
+    try:
+        val = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number ({rule}), got {value!r}") from None
+    if (not math.isfinite(val)
+            or (low is not None and (val < low or (low_open and val == low)))
+            or (high is not None and (val > high or (high_open and val == high)))):
+        raise InputError(f"{name} must be {rule}, got {value!r}")
+    return val
+
+
+def check_positive(name, value):
+    """A finite number > 0."""
+    return check_number(name, value, low=0.0, low_open=True)
+
+
+def check_tolerance(name, value, high=1.0):
+    """A tolerance in (0, high)."""
+    return check_number(name, value, low=0.0, high=high, low_open=True, high_open=True)
+
+
+def check_integer(name, value, low=1, high=None):
+    """An integer (not a bool, not 2.5, not '3') within [low, high], as an int."""
+    rule = f"an integer >= {low}" + ("" if high is None else f" and <= {high}")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
+        raise InputError(f"{name} must be {rule}, got {value!r}")
+    if value < low or (high is not None and value > high):
+        raise InputError(f"{name} must be {rule}, got {value!r}")
+    return int(value)
+
+
+def check_finite(name, value):
+    """``value`` as a float array, or raise naming ``name`` if it is not numeric or not finite."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be finite numbers, got {value!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+def check_state(state, name="state"):
+    """A finite planar state (x, y, vx, vy) as a float array of shape (4,)."""
+    arr = check_finite(name, state)
+    if arr.shape != (4,):
+        raise InputError(f"{name} must be four numbers (x, y, vx, vy), got shape {arr.shape}")
+    return arr
+
+
+def check_states(states, name="state"):
+    """Finite planar states of shape (..., 4) as a float array."""
+    arr = check_finite(name, states)
+    if arr.ndim == 0 or arr.shape[-1] != 4:
+        raise InputError(f"{name} must have shape (..., 4) for (x, y, vx, vy), got shape {arr.shape}")
+    return arr
