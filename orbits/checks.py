@@ -24,18 +24,21 @@ def _describe(low, high, low_open, high_open):
 
 def check_number(name, value, low=None, high=None, low_open=False, high_open=False):
     """A finite real number within optional bounds, as a float."""
-    rule = _describe(low, high, low_open, high_open)
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.ndarray)):
-        raise InputError(f"{name} must be a number ({rule}), got {value!r}")
-    try:
-        val = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number ({rule}), got {value!r}") from None
-    if (not math.isfinite(val)
-            or (low is not None and (val < low or (low_open and val == low)))
-            or (high is not None and (val > high or (high_open and val == high)))):
+    if not isinstance(value, (bool, np.bool_)) and isinstance(value, (numbers.Real, np.ndarray)):
+        try:
+            val = float(value)
+        except (TypeError, ValueError):
+            val = math.nan
+        if (math.isfinite(val)
+                and (low is None or val > low or (not low_open and val == low))
+                and (high is None or val < high or (not high_open and val == high))):
+            return val
+        rule = _describe(low, high, low_open, high_open)
+        if math.isnan(val) and not isinstance(value, numbers.Real):
+            raise InputError(f"{name} must be a number ({rule}), got {value!r}")
         raise InputError(f"{name} must be {rule}, got {value!r}")
-    return val
+    raise InputError(f"{name} must be a number ({_describe(low, high, low_open, high_open)}), "
+                     f"got {value!r}")
 
 
 def check_positive(name, value):

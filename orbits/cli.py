@@ -14,11 +14,14 @@ import sys
 import numpy as np
 
 from . import cr3bp
-from .errors import NumericalFailure
+from .errors import InputError, NumericalFailure
 
 DEFAULT_SYSTEM = "earth-moon"
 #: Closure error above which the l4 command warns that the series orbit is poor.
 CLOSURE_WARNING = 1e-4
+#: Smallest amplitude the l4 command verifies: its closure relative to the distance from L4
+#: would be integration noise below it.
+MIN_AMPLITUDE = 1e-8
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -121,28 +124,37 @@ def add_json(parser):
 
 
 def emit(args, payload, summary):
-    """Print ``payload`` as JSON with ``--json``, else the readable ``summary`` lines."""
+    """Print ``payload`` as JSON with ``--json``, else the readable ``summary`` lines.
+
+    NaN and infinities (a value not reached, an estimate without a bound) become ``null``, so
+    the output is strict JSON.
+    """
     for warning in payload.get("warnings", []):
         sys.stderr.write(f"warning: {warning}\n")
     if getattr(args, "json", False):
-        print(json.dumps(payload, default=_jsonable))
+        print(json.dumps(_jsonable(payload), allow_nan=False))
     else:
         print("\n".join(summary))
 
 
 def _jsonable(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer)):
+    """Plain JSON types: arrays to lists, numpy scalars to Python, non-finite floats to None."""
+    if isinstance(obj, dict):
+        return {key: _jsonable(val) for key, val in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_jsonable(val) for val in obj]
+    if isinstance(obj, (complex, np.complexfloating)):
+        return [_jsonable(obj.real), _jsonable(obj.imag)]
+    if isinstance(obj, (np.integer, np.bool_)):
         return obj.item()
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
-    raise TypeError(f"not JSON serialisable: {type(obj)}")
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    return obj
 
 
 def run(parser, argv, number_options=()):
     """Parse ``argv``, run the chosen command and turn user and numerical errors into one line
-    on stderr with exit status 2 (input) or 1 (numerical failure)."""
+    on stderr with exit status 2 (input: :class:`InputError`) or 1 (numerical failure)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     for option, count in number_options:
         argv = gather_numbers(argv, option, count)
@@ -152,12 +164,40 @@ def run(parser, argv, number_options=()):
         return 2
     try:
         return args.func(args) or 0
-    except NumericalFailure as exc:
-        sys.stderr.write(f"{parser.prog}: numerical failure: {exc}\n")
-        return 1
-    except ValueError as exc:
+    except InputError as exc:
         sys.stderr.write(f"{parser.prog}: error: {exc}\n")
         return 2
+    except (NumericalFailure, ArithmeticError, ValueError) as exc:
+        # a ValueError that is not an InputError comes from numpy or scipy on numbers the
+        # input checks let through (an overflow, a singular matrix): a numerical failure
+        sys.stderr.write(f"{parser.prog}: numerical failure: {exc}\n")
+        return 1
+
+
+def check_outputs(csv=None, plot=None):
+    """Refuse, before any computation, output paths that could not be written afterwards.
+
+    Parameters
+    ----------
+    csv, plot : str, optional
+        The ``--csv`` and ``--plot`` paths of a command (None: not asked for).
+
+    Raises
+    ------
+    ValueError
+        Naming the option, when the directory of a path does not exist, or when a plot is
+        asked for without matplotlib.
+    """
+    import os
+
+    for option, path in (("--csv", csv), ("--plot", plot)):
+        if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
+            raise InputError(f"{option}: the directory of {path!r} does not exist")
+    if plot:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError as exc:
+            raise InputError(f"--plot needs matplotlib ({exc})") from None
 
 
 def _add_propagate(sub):
@@ -322,7 +362,8 @@ def _add_family(sub):
         "family",
         help="follow the long- or short-period family of L4 by continuation",
         description="Follow the long- or short-period family of periodic orbits about L4 from "
-                    "the analytic (order-9 series) orbit at small amplitude by pseudo-arclength "
+                    f"the analytic (order-{continuation.SEED_ORDER} series) orbit at small "
+                    "amplitude by pseudo-arclength "
                     "continuation, with a differential correction at every member.  Stops at the "
                     "first bifurcation or low-order resonance of the monodromy (nontrivial multipliers at +1, -1 or "
                     "exp(+-2 pi i p/q), q <= --max-resonance-order), at a turning point of the "
@@ -346,7 +387,8 @@ def _add_family(sub):
                    metavar="D", help="largest change of the Jacobi constant between members, D > 0")
     p.add_argument("--seed-amplitude", type=finite_float("--seed-amplitude", low=0.0, low_open=True),
                    default=0.01, metavar="A",
-                   help="amplitude eps of the order-9 series seed orbit, first harmonic of "
+                   help=f"amplitude eps of the order-{continuation.SEED_ORDER} series seed "
+                        "orbit, first harmonic of "
                         "the tangential coordinate (default 0.01)")
     p.add_argument("--max-resonance-order", type=positive_int("--max-resonance-order", low=2),
                    default=4, metavar="Q", help="stop at resonances p/q with q <= Q (default 4)")
@@ -360,9 +402,9 @@ def _add_family(sub):
 
     def handler(args):
         mu = mass_ratio_of(args, l4=True)
-        # seed: the analytic (order-9 series) orbit, closer to the family than the linear one
-        from .series import build_model
-        seed = build_model(mu, args.family, 9).orbit(args.seed_amplitude)
+        check_outputs(csv=args.csv, plot=args.plot)  # fail before the continuation, not after
+        # seed: the analytic (series) orbit, closer to the family than the linear one
+        seed = continuation.series_seed(mu, args.family, args.seed_amplitude)
         for warning in seed.warnings:
             sys.stderr.write(f"warning: seed: {warning}\n")
         fam = continuation.follow_family(
@@ -377,13 +419,14 @@ def _add_family(sub):
                       else f" --max-jacobi-change {args.max_jacobi_change!r}")
                    + ("" if args.max_distance is None else f" --max-distance {args.max_distance!r}")
                    + f" --csv {args.csv}")
-        continuation.write_family_csv(fam, args.csv, command=command)
-        if args.plot:
-            try:
+        try:
+            continuation.write_family_csv(fam, args.csv, command=command)
+            if args.plot:
                 from . import plotting
                 plotting.plot_family(fam, args.plot)
-            except ImportError as exc:
-                raise ValueError(f"--plot needs matplotlib ({exc})") from None
+        except OSError as exc:
+            raise InputError(f"cannot write {exc.filename or args.csv!r}: {exc.strerror or exc}") \
+                from None
         payload = continuation.family_summary(fam)
         payload.update(frame="synodic", csv=args.csv, plot=args.plot)
         last = fam.members[-1]
@@ -422,10 +465,11 @@ def _add_l4(sub):
                    help="long- or short-period family of L4 (default long)")
     p.add_argument("--order", type=positive_int("--order"), default=9,
                    help="order N >= 1 of relations, reduced equation and series (default 9)")
-    p.add_argument("--amplitude", type=finite_float("--amplitude", low=0.0, low_open=True),
+    p.add_argument("--amplitude", type=finite_float("--amplitude", low=MIN_AMPLITUDE),
                    default=0.02, metavar="EPS",
-                   help="first-harmonic amplitude eps > 0 of the master coordinate, "
-                        "nondimensional length (default 0.02)")
+                   help="first-harmonic amplitude eps of the master coordinate, nondimensional "
+                        f"length, eps >= {MIN_AMPLITUDE:g} (below it the orbit cannot be told "
+                        "from L4 at integration accuracy; default 0.02)")
     p.add_argument("--master", choices=cr3bp.MASTER_AXES, default="tangential",
                    help="principal axis used as master coordinate xi (default tangential: the "
                         "larger excursion in both families, so the series converges further)")
@@ -462,7 +506,7 @@ def _add_l4(sub):
             "state": orbit.state, "jacobi_constant": orbit.jacobi_constant,
             "closure_error": check.closure_error, "warnings": warnings,
             "radius_of_convergence": model.radius_of_convergence,
-            "small_divisor": None if math.isinf(rel.small_divisor) else rel.small_divisor,
+            "small_divisor": rel.small_divisor,
             "sine_residual": model.series.relative_sine_residual(),
             "frequencies": model.series.frequencies,
             "reduced_equation": {
@@ -539,18 +583,8 @@ def _add_convergence(sub):
     add_json(p)
 
     def handler(args):
-        import os
-
         mu = mass_ratio_of(args, l4=True)
-        # fail before the sweep, not after it
-        for option, path in (("--csv", args.csv), ("--plot", args.plot)):
-            if path and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
-                raise ValueError(f"{option}: the directory of {path!r} does not exist")
-        if args.plot:
-            try:
-                import matplotlib  # noqa: F401
-            except ImportError as exc:
-                raise ValueError(f"--plot needs matplotlib ({exc})") from None
+        check_outputs(csv=args.csv, plot=args.plot)  # fail before the sweep, not after it
         command = (f"orbits convergence --mass-ratio {mu!r} --family {args.family} "
                    f"--orders {','.join(map(str, args.orders))} "
                    f"--amplitudes {','.join(map(repr, args.amplitudes))}"
@@ -573,7 +607,7 @@ def _add_convergence(sub):
                 from . import plotting
                 plotting.plot_convergence(rows, args.plot)
         except OSError as exc:
-            raise ValueError(f"cannot write {exc.filename or args.csv!r}: {exc.strerror or exc}") \
+            raise InputError(f"cannot write {exc.filename or args.csv!r}: {exc.strerror or exc}") \
                 from None
         failed = int((rows["status"] == "failed").sum())
         payload = {
@@ -609,11 +643,13 @@ def _add_data(sub):
         description="Regenerate the Earth-Moon reference products: "
                     + ", ".join(data.FILES) + " (the convergence table of both families with "
                     "the correction against the true orbit, the long- and short-period family "
-                    "tables seeded with the order-9 series orbit, and the 3rd-order relation and "
+                    f"tables seeded with the order-{data.PARAMETERS['seed_order']} series orbit, "
+                    "and the 3rd-order relation and "
                     "reduced-equation coefficients from the numeric engine beside the sympy "
                     "route).  "
                     "Every file has '#' provenance lines (package version, command, parameters) "
-                    "and is written atomically.",
+                    "and the four are written atomically as a group (temporary files first, "
+                    "renamed together at the end).",
     )
     p.add_argument("--out", default="data", metavar="DIR",
                    help="directory to write into (default ./data; created if missing)")
@@ -640,7 +676,7 @@ def _add_data(sub):
                     paths = data.generate_data(args.out, quick=args.quick, progress=bar,
                                                command=command)
         except OSError as exc:
-            raise ValueError(f"--out: cannot write {exc.filename or args.out!r}: "
+            raise InputError(f"--out: cannot write {exc.filename or args.out!r}: "
                              f"{exc.strerror or exc}") from None
         elapsed = time.perf_counter() - start
         payload = {"out": args.out, "files": list(paths), "seconds": elapsed, "quick": args.quick}

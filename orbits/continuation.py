@@ -36,12 +36,13 @@ import math
 
 import numpy as np
 
-from . import cr3bp
+from . import checks, cr3bp
 from . import files
 from . import integrate
 from .errors import InputError, NumericalFailure
 from . import periodic
 from .periodic import correct_orbit, newton_periodic, PeriodicOrbit
+from .series import build_model
 
 #: The kinds of ending of :func:`follow_family` (``Family.stop_kind``).
 STOP_KINDS = ("count", "max_distance", "bifurcation", "resonance", "turning", "failure")
@@ -51,6 +52,8 @@ _MIN_STEP_FRACTION = 1.0 / 1024.0
 _MAX_INDEX_CHANGE = 0.05  # largest change of the stability index per step (unless crossing)
 _TOUCH_DISTANCE = 1e-4    # a stability index this close to +-1 is a bifurcation reached
 _LOCATE_TOLERANCE = 1e-7  # |nu - nu*| at which a located crossing is accepted
+#: Order of the series orbit that seeds a family (:func:`series_seed`).
+SEED_ORDER = 9
 
 
 @dataclass(frozen=True)
@@ -185,16 +188,15 @@ def _arclength_step(orbit, tau, ds, tol, max_iterations, rtol, atol):
     """Corrector from ``orbit`` along ``tau`` by ``ds`` (phase + pseudo-arclength conditions)."""
     mu = orbit.mass_ratio
     z_prev = np.concatenate([orbit.state, [orbit.period]])
-    f_prev = cr3bp.acceleration(orbit.state, mu)
-    n_prev = f_prev / np.linalg.norm(f_prev)
     amp_prev = orbit.amplitude
+    phase = periodic.section_conditions(orbit.state, mu)
 
     def conditions(x, t, amp):
+        rows, grads = phase(x, t, amp)
         z = np.concatenate([x, [t]])
         # the arclength row in units of the previous amplitude, like the other rows
-        rows = np.array([n_prev @ (x - orbit.state) / amp, (tau @ (z - z_prev) - ds) / amp_prev])
-        grads = np.vstack([np.concatenate([n_prev, [0.0]]) / amp, tau / amp_prev])
-        return rows, grads
+        return (np.append(rows, (tau @ (z - z_prev) - ds) / amp_prev),
+                np.vstack([grads, tau / amp_prev]))
 
     guess = z_prev + ds * tau
     return newton_periodic(guess[:4], guess[4], mu, conditions, free_period=True, tol=tol,
@@ -213,15 +215,28 @@ def _member(orbit, arclength, rtol, atol):
         iterations=orbit.iterations, arclength=arclength)
 
 
-def _positive(name, value, integer=False):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a positive number, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0.0 or (integer and v != int(v)):
-        kind = "an integer >= 1" if integer else "finite and > 0"
-        raise InputError(f"{name} must be {kind}, got {value!r}")
-    return int(v) if integer else v
+def series_seed(mass_ratio, family, amplitude=0.01, order=SEED_ORDER):
+    """Seed of a family continuation: the analytic (series) orbit at a small amplitude.
+
+    Parameters
+    ----------
+    mass_ratio : float
+        0 < mu < Routh's value.
+    family : {'long', 'short'}
+    amplitude : float
+        eps > 0, first-harmonic amplitude of the tangential (master) coordinate.
+    order : int
+        Series order (default :data:`SEED_ORDER` = 9).
+
+    Returns
+    -------
+    orbits.series.SeriesOrbit
+        ``build_model(mass_ratio, family, order).orbit(amplitude)``: its ``state`` (synodic, at
+        phase 0) and ``period`` are the guess of :func:`follow_family`'s first member (pass them
+        as ``seed_state`` and ``seed_period``); ``warnings`` says if the amplitude is large for
+        the series.
+    """
+    return build_model(mass_ratio, family, order).orbit(amplitude)
 
 
 def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=None,
@@ -257,8 +272,9 @@ def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=Non
     max_distance : float, optional
         Stop after the first member whose maximum distance from L4 reaches this.
     tol, max_iterations, rtol, atol : float, int, float, float
-        Correction threshold (relative closure units), Newton updates per member, integrator
-        tolerances.
+        Correction threshold (relative closure units, 0 < tol < 1), Newton updates per member
+        (>= 1), integrator tolerances (each in (0, 1e-8], see
+        :func:`orbits.periodic.check_correction_tolerances`).
     progress : callable, optional
         Called with each new :class:`FamilyMember`.
 
@@ -276,25 +292,28 @@ def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=Non
     """
     mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
     cr3bp.check_family(family)
-    count = _positive("count", count, integer=True)
-    step = _positive("step", step)
+    count = checks.check_integer("count", count, low=1)
+    step = checks.check_positive("step", step)
     if max_jacobi_change is not None:
-        max_jacobi_change = _positive("max_jacobi_change", max_jacobi_change)
+        max_jacobi_change = checks.check_positive("max_jacobi_change", max_jacobi_change)
     if max_distance is not None:
-        max_distance = _positive("max_distance", max_distance)
-    max_resonance_order = _positive("max_resonance_order", max_resonance_order, integer=True)
-    if max_resonance_order < 2:
-        raise InputError(f"max_resonance_order must be an integer >= 2, got {max_resonance_order!r}")
+        max_distance = checks.check_positive("max_distance", max_distance)
+    max_resonance_order = checks.check_integer("max_resonance_order", max_resonance_order, low=2)
+    tol = checks.check_tolerance("tol", tol)
+    max_iterations = checks.check_integer("max_iterations", max_iterations, low=1)
+    rtol, atol = periodic.check_correction_tolerances(rtol, atol)
     if (seed_state is None) != (seed_period is None):
         raise InputError("seed_state and seed_period must be given together (or neither)")
     if seed_state is None:
-        seed_state = cr3bp.linear_orbit_state(mu, family, _positive("seed_amplitude", seed_amplitude))
+        seed_state = cr3bp.linear_orbit_state(mu, family,
+                                              checks.check_positive("seed_amplitude", seed_amplitude))
         seed_period = 2.0 * math.pi / cr3bp.linear_modes(mu).frequency(family)
+    seed_state = checks.check_state(seed_state, "seed_state")
+    seed_period = checks.check_positive("seed_period", seed_period)
     parameters = dict(mass_ratio=mu, family=family, count=count, step=step,
                       max_jacobi_change=max_jacobi_change, max_resonance_order=max_resonance_order,
                       max_distance=max_distance, tol=tol, rtol=rtol, atol=atol,
-                      seed_state=[float(v) for v in np.asarray(seed_state, float)],
-                      seed_period=float(seed_period))
+                      seed_state=[float(v) for v in seed_state], seed_period=seed_period)
     critical = _resonance_values(max_resonance_order)
 
     orbit = correct_orbit(seed_state, seed_period, mu, fix="jacobi", tol=tol,
@@ -442,6 +461,32 @@ def _locate_crossing(orbit, tau, ds, new, nu_star, tol, max_iterations, rtol, at
 MASS_RATIO_FIXES = ("jacobi", "distance")
 
 
+def _frequency_scale(mass_ratio, family):
+    """The linear frequency that scales the periods near L4, continuous in mu across Routh's
+    value mu_R.
+
+    Below mu_R it is the family's frequency omega(mu) (:func:`orbits.cr3bp.linear_modes`).  At
+    and above mu_R the eigenvalues of L4 are a complex quartet ``+-a +-i b`` (roots of
+    ``lambda^4 + lambda^2 + 27 mu (1 - mu) / 4``) and the scale is their oscillation frequency
+    ``b = sqrt((1 + sqrt(27 mu (1 - mu))) / 4)``.  Both linear frequencies tend to sqrt(1/2) at
+    mu_R, and so does b, so ``period * scale`` has no jump where a path crosses mu_R.
+    """
+    if mass_ratio < cr3bp.ROUTH_MASS_RATIO:
+        return cr3bp.linear_modes(mass_ratio).frequency(family)
+    return math.sqrt((1.0 + math.sqrt(27.0 * mass_ratio * (1.0 - mass_ratio))) / 4.0)
+
+
+def _nearest_family(orbit):
+    """The family whose linear period is nearest the orbit's (above Routh's value, where the
+    two coincide, 'long' for a period beyond the linear one)."""
+    mu = orbit.mass_ratio
+    if mu < cr3bp.ROUTH_MASS_RATIO:
+        modes = cr3bp.linear_modes(mu)
+        return min(cr3bp.FAMILIES, key=lambda f: abs(math.log(orbit.period * modes.frequency(f)
+                                                                / (2.0 * math.pi))))
+    return "long" if orbit.period * _frequency_scale(mu, "long") > 2.0 * math.pi else "short"
+
+
 def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-11,
                            max_iterations=25, rtol=1e-13, atol=1e-13):
     """Follow one periodic orbit as the mass ratio changes.
@@ -451,20 +496,28 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
     orbit : PeriodicOrbit
         A corrected orbit at ``orbit.mass_ratio`` (e.g. from :func:`orbits.periodic.correct_orbit`).
     mass_ratio : float
-        Target mass ratio (0 < mu <= 1/2).
+        Target mass ratio (0 < mu <= 1/2, different from ``orbit.mass_ratio``).  The path may
+        cross Routh's value 0.0385209.
     steps : int
-        Number of steps, equal in log(mu) (the linear frequencies near L4 vary like powers of
-        mu).  Each step predicts by moving the orbit with L4 and extrapolating the displacement
-        and the period in units of the nearest linear period ``2 pi / omega(mu)`` from the last
-        two steps, then corrects at the new mu.
+        Number of steps (>= 1), equal in log(mu) (the linear frequencies near L4 vary like
+        powers of mu).  Each step predicts by moving the orbit with L4 and extrapolating the
+        displacement and the period in units of the linear period ``2 pi / omega(mu)`` of the
+        orbit's family (beyond Routh's value, of the oscillation frequency of L4's complex
+        eigenvalues; the scale is continuous across it, see :func:`_frequency_scale`) from the
+        last two steps, then corrects at the new mu.
     fix : {'distance', 'jacobi'}
         What identifies "the same orbit" along the way: ``'distance'`` keeps the distance of
         the initial position from L4; ``'jacobi'`` keeps the Jacobi constant relative to L4's,
         ``C_L4(mu) - C`` (an energy, so the long-period orbits grow roughly like
         ``mu^(-1/2)`` as mu decreases).  A phase condition
-        (Poincare section through the prediction normal to the flow) fixes the phase.
+        (Poincare section through the prediction normal to the flow) fixes the phase.  Near
+        and past Routh's value the small orbits cease to exist: at a fixed distance the long
+        and short orbits meet (nontrivial multipliers at +1; for distance 0.02 near
+        mu = 0.03853) and the continuation fails there, while at a fixed ``'jacobi'`` excess
+        the orbits grow and go on.
     tol, max_iterations, rtol, atol
-        As for :func:`orbits.periodic.correct_orbit`.
+        As for :func:`orbits.periodic.correct_orbit`: 0 < tol < 1, max_iterations >= 1,
+        rtol and atol in (0, 1e-8].
 
     Returns
     -------
@@ -477,35 +530,32 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
         Bad parameters.
     NumericalFailure
         A step does not correct; ``reached`` holds ``mass_ratio`` (where it failed),
-        ``last_mass_ratio`` and ``last_orbit`` (the last orbit reached).
+        ``last_mass_ratio`` and ``last_orbit`` (the last orbit reached), besides the
+        correction's ``state``, ``period``, ``iterations`` and ``residual``.
     """
     if not isinstance(orbit, PeriodicOrbit):
         raise InputError(f"orbit must be a PeriodicOrbit, got {type(orbit).__name__}")
     mu_to = cr3bp.check_mass_ratio(mass_ratio)
-    steps = _positive("steps", steps, integer=True)
+    mu0 = orbit.mass_ratio
+    if mu_to == mu0:
+        raise InputError(f"mass_ratio must differ from orbit.mass_ratio = {mu0!r} (nothing to "
+                         "continue), got the same value")
+    steps = checks.check_integer("steps", steps, low=1)
     if fix not in MASS_RATIO_FIXES:
         raise InputError(f"fix must be 'jacobi' or 'distance', got {fix!r}")
-    mu0 = orbit.mass_ratio
+    tol = checks.check_tolerance("tol", tol)
+    max_iterations = checks.check_integer("max_iterations", max_iterations, low=1)
+    rtol, atol = periodic.check_correction_tolerances(rtol, atol)
 
     def c_l4(mu):
         return float(cr3bp.jacobi_constant(cr3bp.l4_state(mu), mu))
 
-    def linear_frequency(mu):
-        # the linear frequency whose period is nearest the orbit's (1 beyond Routh's value)
-        if mu >= cr3bp.ROUTH_MASS_RATIO or mu0 >= cr3bp.ROUTH_MASS_RATIO:
-            return 1.0
-        modes = cr3bp.linear_modes(mu)
-        return modes.frequency(family)
-
-    if mu0 < cr3bp.ROUTH_MASS_RATIO:
-        modes0 = cr3bp.linear_modes(mu0)
-        family = min(cr3bp.FAMILIES, key=lambda f: abs(math.log(orbit.period * modes0.frequency(f)
-                                                                / (2.0 * math.pi))))
+    family = _nearest_family(orbit)
     excess = c_l4(mu0) - orbit.jacobi_constant
     distance = float(np.linalg.norm(orbit.state[:2] - cr3bp.l4_position(mu0)))
     path = []
     history = [(math.log(mu0), orbit.state - cr3bp.l4_state(mu0),
-                orbit.period * linear_frequency(mu0))]
+                orbit.period * _frequency_scale(mu0, family))]
     for k in range(1, steps + 1):
         mu = mu_to if k == steps else math.exp(math.log(mu0) + (math.log(mu_to) - math.log(mu0)) * k / steps)
         # predictor: displacement from L4 and period * omega(mu), extrapolated linearly in log(mu)
@@ -515,27 +565,20 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
             disp, period = d2 + w * (d2 - d1), t2 + w * (t2 - t1)
         else:
             disp, period = history[-1][1], history[-1][2]
-        period /= linear_frequency(mu)
+        period /= _frequency_scale(mu, family)
         guess = cr3bp.l4_state(mu) + disp
-        f_ref = cr3bp.acceleration(guess, mu)
-        n_ref = f_ref / np.linalg.norm(f_ref)
-        target_c = c_l4(mu) - excess
-        g_scale = np.linalg.norm(periodic.jacobi_gradient(guess, mu))
-        pos_l4 = cr3bp.l4_position(mu)
-
-        def conditions(x, _t, amp, guess=guess, n_ref=n_ref, target_c=target_c, g_scale=g_scale,
-                       pos_l4=pos_l4, mu=mu):
-            rows = [n_ref @ (x - guess) / amp]
-            grads = [np.concatenate([n_ref, [0.0]]) / amp]
-            if fix == "jacobi":
-                rows.append((cr3bp.jacobi_constant(x, mu) - target_c) / (g_scale * amp))
-                grads.append(np.concatenate([periodic.jacobi_gradient(x, mu) / g_scale, [0.0]]) / amp)
-            else:
+        section = periodic.section_conditions(
+            guess, mu, jacobi_constant=c_l4(mu) - excess if fix == "jacobi" else None,
+            name="the predicted state")
+        if fix == "jacobi":
+            conditions = section
+        else:
+            def conditions(x, t, amp, section=section, pos_l4=cr3bp.l4_position(mu)):
+                rows, grads = section(x, t, amp)
                 rel = x[:2] - pos_l4
                 r = np.linalg.norm(rel)
-                rows.append((r - distance) / amp)
-                grads.append(np.concatenate([rel / r, [0.0, 0.0, 0.0]]) / amp)
-            return np.array(rows), np.array(grads)
+                return (np.append(rows, (r - distance) / amp),
+                        np.vstack([grads, np.concatenate([rel / r, [0.0, 0.0, 0.0]]) / amp]))
 
         try:
             current = newton_periodic(guess, period, mu, conditions, free_period=True, tol=tol,
@@ -543,11 +586,11 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
         except NumericalFailure as exc:
             raise NumericalFailure(f"mass-ratio continuation failed at mu = {mu:.12g} "
                                    f"(step {k} of {steps}): {exc}", mass_ratio=mu,
-                                   last_mass_ratio=math.exp(history[-1][0]),
+                                   last_mass_ratio=path[-1].mass_ratio if path else mu0,
                                    last_orbit=path[-1] if path else orbit, **exc.reached) from exc
         path.append(current)
         history.append((math.log(mu), current.state - cr3bp.l4_state(mu),
-                        current.period * linear_frequency(mu)))
+                        current.period * _frequency_scale(mu, family)))
     return tuple(path)
 
 
@@ -570,11 +613,43 @@ def _format_row(index, member):
                     + [str(member.iterations), repr(float(member.arclength))])
 
 
-def write_family_csv(family, path, command=None):
-    """Write a family to CSV atomically, with ``#`` provenance lines.
+def family_csv_text(family, command=None):
+    """The CSV text of a family: ``#`` provenance lines, the column line, one line per member.
 
-    The file is written to a temporary file in the target directory and moved into place with
-    ``os.replace``, so an interrupted write never leaves a partial file at ``path``.
+    Parameters
+    ----------
+    family : Family
+    command : str, optional
+        The command line that produced the family (recorded in the header).
+
+    Returns
+    -------
+    str
+
+    Columns
+    -------
+    index, synodic state x, y, vx, vy, period, jacobi_constant, max_distance (from L4),
+    closure_error, stability_index, rotation_number, the four monodromy eigenvalues as
+    real/imaginary parts, iterations and arclength.  Floats are written with ``repr``
+    (round-trip exact).
+    """
+    header = files.provenance_header(
+        "periodic-orbit family about L4 (orbits.continuation)",
+        command if command is not None else "orbits.continuation.follow_family",
+        family.parameters,
+        [f"frame: synodic barycentric, nondimensional; mass_ratio={family.mass_ratio!r}, "
+         f"family={family.family}",
+         f"stop: {family.stop_kind}: {family.stop_reason}"])
+    rows = [_format_row(i, member) for i, member in enumerate(family.members)]
+    return "\n".join(header + [",".join(CSV_COLUMNS)] + rows) + "\n"
+
+
+def write_family_csv(family, path, command=None):
+    """Write a family to CSV atomically (see :func:`family_csv_text` for the layout).
+
+    The text is formatted first, then written to a temporary file in the target directory and
+    moved into place with ``os.replace`` (:func:`orbits.files.atomic_write_text`), so an
+    interrupted write never leaves a partial file at ``path``.
 
     Parameters
     ----------
@@ -583,25 +658,12 @@ def write_family_csv(family, path, command=None):
     command : str, optional
         The command line that produced the family (recorded in the header).
 
-    Columns
+    Returns
     -------
-    index, synodic state x, y, vx, vy, period, jacobi_constant, max_distance (from L4),
-    closure_error, stability_index, rotation_number, the four monodromy eigenvalues as
-    real/imaginary parts, iterations and arclength.
+    str
+        The path written.
     """
-    params = ", ".join(f"{k}={v}" for k, v in family.parameters.items())
-    header = [
-        f"# l4orbits {files.package_version()} periodic-orbit family about L4 (orbits.continuation)",
-        f"# command: {command if command is not None else 'orbits.continuation.follow_family'}",
-        f"# parameters: {params}",
-        f"# frame: synodic barycentric, nondimensional; mass_ratio={family.mass_ratio!r}, "
-        f"family={family.family}",
-        f"# stop: {family.stop_kind}: {family.stop_reason}",
-        ",".join(CSV_COLUMNS),
-    ]
-    # rows are formatted before anything is opened; the write itself is atomic
-    rows = [_format_row(i, member) for i, member in enumerate(family.members)]
-    return files.atomic_write_text(path, "\n".join(header + rows) + "\n")
+    return files.atomic_write_text(path, family_csv_text(family, command))
 
 
 def family_summary(family):

@@ -16,8 +16,11 @@ nondimensional units:
     (:mod:`orbits.relations`) beside the closed forms of the sympy route
     (:func:`orbits.symbolic.third_order_numeric`), with the paper's names S1..S5 of Eq. (42).
 
-Every file carries ``#`` provenance lines (package version, command, parameters) and is written
-atomically (:mod:`orbits.files`), so an interrupted run leaves the previous files untouched.
+Every file carries ``#`` provenance lines (package version, command, parameters).  Everything
+is computed first; then the four texts go to temporary files and are renamed into place together
+at the end (:func:`orbits.files.atomic_write_group`), so a run that fails or is interrupted while
+computing or writing leaves the previous files untouched.  Only an interruption between the four
+final renames (microseconds) could leave some files new and the others old, each still whole.
 """
 
 import csv
@@ -36,7 +39,7 @@ PARAMETERS = dict(
     amplitudes=(0.005, 0.01, 0.02, 0.05, 0.1, 0.2),
     family_count=200,  # an upper bound: both families end at a resonance (q <= 4) before it
     family_step=0.02,
-    seed_order=9,
+    seed_order=continuation.SEED_ORDER,
     seed_amplitude=0.01,
     max_resonance_order=4,
 )
@@ -50,20 +53,6 @@ THIRD_ORDER_COLUMNS = ("family", "relation", "i", "j", "monomial", "paper_name",
                        "sympy", "difference")
 # the paper's Eq. (42): u'' + S1 u = S2 u^2 + S3 v^2 + S4 u v^2 + S5 u^3 (S1 = -g_10)
 _PAPER_NAMES = {(1, 0): "S1", (2, 0): "S2", (0, 2): "S3", (1, 2): "S4", (3, 0): "S5"}
-
-
-def series_seed(mass_ratio, family, amplitude=0.01, order=9):
-    """Seed of a family continuation from the analytic (series) orbit at a small amplitude.
-
-    Returns
-    -------
-    state : ndarray (4,)
-        Synodic state at phase 0 of ``build_model(mass_ratio, family, order).orbit(amplitude)``.
-    period : float
-        Its series period (synodic time units).
-    """
-    orbit = build_model(mass_ratio, family, order).orbit(amplitude)
-    return orbit.state, orbit.period
 
 
 def _monomial(i, j):
@@ -164,15 +153,16 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
     mu = cr3bp.system_mass_ratio(SYSTEM)
     paths = [os.path.join(out_dir, name) for name in FILES]
 
-    # compute everything first, then write: a failure midway leaves the old files as they were
+    # compute everything first, then write the four files as a group: a failure midway leaves
+    # the old files as they were
     rows = studies.convergence_sweep(mu, cr3bp.FAMILIES, params["orders"], params["amplitudes"],
                                      correct=True, executor=executor, progress=progress)
     families = []
     for family in cr3bp.FAMILIES:
-        state, period = series_seed(mu, family, params["seed_amplitude"], params["seed_order"])
+        seed = continuation.series_seed(mu, family, params["seed_amplitude"], params["seed_order"])
         families.append(continuation.follow_family(
             mu, family, count=params["family_count"], step=params["family_step"],
-            seed_state=state, seed_period=period,
+            seed_state=seed.state, seed_period=seed.period,
             max_resonance_order=params["max_resonance_order"]))
     sweep_params = dict(system=SYSTEM, mass_ratio=mu, families="long|short",
                         orders="|".join(map(str, params["orders"])),
@@ -180,10 +170,7 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
     third = _third_order_text(mu, command, dict(system=SYSTEM, mass_ratio=mu, order=3))
     convergence = studies.convergence_csv_text(rows, command, sweep_params)
 
-    files.atomic_write_text(paths[0], convergence)
-    for path, fam in zip(paths[1:3], families):
-        seed = (f"seed: order-{params['seed_order']} series orbit at amplitude "
-                f"{params['seed_amplitude']!r}")
-        continuation.write_family_csv(fam, path, command=f"{command} ({seed})")
-    files.atomic_write_text(paths[3], third)
-    return tuple(paths)
+    seed = f"seed: order-{params['seed_order']} series orbit at amplitude {params['seed_amplitude']!r}"
+    family_texts = [continuation.family_csv_text(fam, command=f"{command} ({seed})")
+                    for fam in families]
+    return files.atomic_write_group(dict(zip(paths, [convergence, *family_texts, third])))

@@ -3,7 +3,9 @@
 Every table and plot the package writes goes through :func:`atomic_write_bytes` (or
 :func:`atomic_write_text`): the content goes to a temporary file in the target directory, is
 flushed to disk and moved into place with ``os.replace``, so an interrupted run never leaves a
-half-written file at the target path (an existing file stays as it was).
+half-written file at the target path (an existing file stays as it was).  Files that belong
+together go through :func:`atomic_write_group`: every temporary file is written first and the
+renames follow together at the end.
 """
 
 import importlib.metadata
@@ -25,13 +27,9 @@ def _umask():
     return mask
 
 
-def atomic_write_bytes(path, data):
-    """Write ``data`` (bytes) to ``path`` atomically and return the path as a str.
-
-    The temporary file (``.tmp-*`` in the target directory, so that the rename stays on one
-    file system) is removed again if anything fails before the rename.
-    """
-    path = os.fspath(path)
+def _write_temporary(path, data):
+    """Write ``data`` to a new ``.tmp-*`` file beside ``path`` (same directory, so that the
+    rename stays on one file system), flushed to disk, and return its name."""
     suffix = os.path.splitext(path)[1]
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=suffix,
                                dir=os.path.dirname(os.path.abspath(path)))
@@ -42,14 +40,68 @@ def atomic_write_bytes(path, data):
             os.fsync(fh.fileno())
         # mkstemp makes the file private (0600); give it the mode a plain open() would
         os.chmod(tmp, 0o666 & ~_umask())
+    except BaseException:
+        _remove(tmp)
+        raise
+    return tmp
+
+
+def _remove(tmp):
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
+
+
+def atomic_write_bytes(path, data):
+    """Write ``data`` (bytes) to ``path`` atomically and return the path as a str.
+
+    The temporary file (``.tmp-*`` in the target directory) is removed again if anything
+    fails before the rename.
+    """
+    path = os.fspath(path)
+    tmp = _write_temporary(path, data)
+    try:
         os.replace(tmp, path)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        _remove(tmp)
         raise
     return path
+
+
+def atomic_write_group(texts):
+    """Write several text files (UTF-8) as a group: all temporary files first, then the renames.
+
+    A failure or interruption while any content is written leaves every target as it was
+    (the temporary files are removed).  Only the renames at the end, one ``os.replace`` per
+    file, are not one atomic step: an interruption between two of them (a window of
+    microseconds, after all the writing) would leave the earlier targets new and the later
+    ones old; each file is still whole.
+
+    Parameters
+    ----------
+    texts : dict
+        ``{path: text}``, renamed in this order.
+
+    Returns
+    -------
+    tuple of str
+        The paths written, in the order given.
+    """
+    items = [(os.fspath(path), text.encode("utf-8")) for path, text in texts.items()]
+    pending = []  # (temporary, target) not yet renamed
+    try:
+        for path, data in items:
+            pending.append((_write_temporary(path, data), path))
+        while pending:
+            tmp, path = pending[0]
+            os.replace(tmp, path)
+            pending.pop(0)
+    except BaseException:
+        for tmp, _ in pending:
+            _remove(tmp)
+        raise
+    return tuple(path for path, _ in items)
 
 
 def atomic_write_text(path, text):

@@ -51,7 +51,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from . import cr3bp
+from . import checks, cr3bp
 from .errors import InputError, NumericalFailure
 
 __all__ = [
@@ -78,26 +78,6 @@ RTOL_FLOOR = 100.0 * np.finfo(float).eps
 # dop853_coefficients.py).  Stages 0-11 make the step, stage 12 is f(t + h, y_new), stages
 # 13-15 are the extra evaluations of the dense output.
 # ---------------------------------------------------------------------------------------------
-# Nodes c_s (for reference only: the CR3BP is autonomous, so no stage needs its time).
-_C = np.array([
-    0.0,
-    0.526001519587677318785587544488e-01,
-    0.789002279381515978178381316732e-01,
-    0.118350341907227396726757197510,
-    0.281649658092772603273242802490,
-    0.333333333333333333333333333333,
-    0.25,
-    0.307692307692307692307692307692,
-    0.651282051282051282051282051282,
-    0.6,
-    0.857142857142857142857142857142,
-    1.0,
-    1.0,
-    0.1,
-    0.2,
-    0.777777777777777777777777777778,
-])
-
 _A = np.zeros((16, 16))
 _A[1, 0] = 5.26001519587677318785587544488e-2
 _A[2, :2] = [1.97250569845378994544595329183e-2, 5.91751709536136983633785987549e-2]
@@ -624,50 +604,43 @@ class BatchPropagation:
         return STATUS_MESSAGES[int(self.status[index])]
 
 
-def _check_duration(duration, name="duration"):
-    try:
-        value = float(duration)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a finite number, got {duration!r}") from None
-    if not math.isfinite(value):
-        raise InputError(f"{name} must be finite, got {duration!r}")
-    return value
-
-
-def _check_tolerance(name, value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a positive finite number, got {value!r}") from None
-    if not (v > 0.0 and math.isfinite(v)):
-        raise InputError(f"{name} must be a positive finite number, got {value!r}")
-    return v
-
-
 def _check_tolerances(rtol, atol):
     """Finite positive tolerances; rtol is raised to 100 eps as scipy does."""
-    return max(_check_tolerance("rtol", rtol), RTOL_FLOOR), _check_tolerance("atol", atol)
+    return (max(checks.check_positive("rtol", rtol), RTOL_FLOOR),
+            checks.check_positive("atol", atol))
 
 
 def _state_array(state):
-    """``cr3bp.check_state`` with a fast path for a float array (this wrapper's overhead is a
-    visible part of a short propagation)."""
-    arr = np.asarray(state, dtype=float)
-    if arr.shape == (4,) and all(map(math.isfinite, arr.tolist())):
+    """:func:`orbits.checks.check_state` with a fast path for a finite sequence of four
+    numbers (this wrapper's overhead is a visible part of a short propagation)."""
+    try:
+        arr = np.asarray(state, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is not None and arr.shape == (4,) and all(map(math.isfinite, arr.tolist())):
         return arr
-    return cr3bp.check_state(state)  # raises with the package's message
+    return checks.check_state(state)  # raises with the package's message
 
 
 def _check_limits(max_steps, min_radius):
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise InputError(f"max_steps must be an integer >= 1, got {max_steps!r}")
-    try:
-        radius = float(min_radius)
-    except (TypeError, ValueError):
-        raise InputError(f"min_radius must be a finite number >= 0, got {min_radius!r}") from None
-    if not (math.isfinite(radius) and radius >= 0.0):
-        raise InputError(f"min_radius must be a finite number >= 0, got {min_radius!r}")
-    return int(max_steps), radius
+    return (checks.check_integer("max_steps", max_steps, low=1),
+            checks.check_number("min_radius", min_radius, low=0.0))
+
+
+def _check_numbers(duration, rtol, atol, max_steps, min_radius):
+    """(duration, rtol, atol, max_steps, min_radius) validated, rtol raised to RTOL_FLOOR.
+
+    Fast path for the common call, plain floats (and an int step limit) that are plainly in
+    range: the general checkers of :mod:`orbits.checks` cost about as much as a short
+    propagation.  Anything else goes to them, so every message comes from there.
+    """
+    if (type(duration) is float and type(rtol) is float and type(atol) is float
+            and type(max_steps) is int and type(min_radius) is float
+            and -math.inf < duration < math.inf and 0.0 < rtol < math.inf
+            and 0.0 < atol < math.inf and max_steps >= 1 and 0.0 <= min_radius < math.inf):
+        return duration, max(rtol, RTOL_FLOOR), atol, max_steps, min_radius
+    return (checks.check_number("duration", duration), *_check_tolerances(rtol, atol),
+            *_check_limits(max_steps, min_radius))
 
 
 def _check_times(times, duration):
@@ -675,7 +648,7 @@ def _check_times(times, duration):
     integration (increasing forward, decreasing backward; repeats allowed)."""
     if times is None:
         return None
-    arr = cr3bp.check_finite("times", times)
+    arr = checks.check_finite("times", times)
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:
@@ -710,9 +683,8 @@ def _failure(status, time, state, steps, rejected, evaluations, stm=None):
 
 def _propagate(y0, duration, mass_ratio, rtol, atol, times, max_steps, min_radius):
     mu = cr3bp.check_mass_ratio(mass_ratio)
-    t_end = _check_duration(duration)
-    rtol, atol = _check_tolerances(rtol, atol)
-    max_steps, min_radius = _check_limits(max_steps, min_radius)
+    t_end, rtol, atol, max_steps, min_radius = _check_numbers(duration, rtol, atol, max_steps,
+                                                              min_radius)
     t_eval = _check_times(times, t_end)
     n = y0.shape[0]
     if t_eval is None:
@@ -823,15 +795,15 @@ def propagate_batch(states, duration, mass_ratio, rtol=1e-12, atol=1e-12, stm=Fa
     -------
     BatchPropagation
     """
-    arr = cr3bp.check_finite("states", states)
+    arr = checks.check_finite("states", states)
     if arr.ndim != 2 or arr.shape[1] != 4:
         raise InputError(f"states must have shape (n, 4), got {arr.shape}")
     n = arr.shape[0]
     mu = cr3bp.check_mass_ratio(mass_ratio)
     if np.ndim(duration) == 0:
-        t_ends = np.full(n, _check_duration(duration))
+        t_ends = np.full(n, checks.check_number("duration", duration))
     else:
-        t_ends = cr3bp.check_finite("duration", duration)
+        t_ends = checks.check_finite("duration", duration)
         if t_ends.shape != (n,):
             raise InputError(f"duration must be a number or have shape ({n},), got {t_ends.shape}")
     rtol, atol = _check_tolerances(rtol, atol)

@@ -18,7 +18,11 @@ The unknowns are the initial state X0 (4) and the period T.  The equations are
 The Jacobi integral makes the periodicity equations redundant by one (the component of
 ``X(T) - X0`` along grad C vanishes to first order whenever ``C(X(T)) = C(X0)``), so the system is
 over-determined by one but consistent; it is solved by Gauss-Newton steps with a least-squares
-solve (``numpy.linalg.lstsq``), which converges quadratically on a zero-residual problem.
+solve (``numpy.linalg.lstsq``), which converges quadratically on a zero-residual problem.  The
+phase and Jacobi rows are built by :func:`section_conditions` (shared with the continuations of
+:mod:`orbits.continuation`).  The variational integration must be accurate: rtol and atol are
+at most 1e-8 (:func:`check_correction_tolerances`), and the accepted residual is never above
+1e-8 whatever the tolerances.
 """
 
 from dataclasses import dataclass
@@ -26,7 +30,7 @@ import math
 
 import numpy as np
 
-from . import cr3bp
+from . import checks, cr3bp
 from .errors import InputError, NumericalFailure
 from . import integrate
 
@@ -42,8 +46,13 @@ _COLLAPSE_FRACTION = 1e-3
 _MULTIPLE_TOLERANCE = 1e-6
 _MAX_MULTIPLE = 6
 # The integration noise floor of the relative residual is taken as this multiple of
-# rtol |X0| / |X0 - X_L4|.
+# rtol |X0| / |X0 - X_L4| ...
 _NOISE_FACTOR = 10.0
+# ... but never above this: a residual larger than it is not an orbit, whatever the tolerances.
+_MAX_NOISE_THRESHOLD = 1e-8
+#: Loosest integrator tolerance (rtol and atol) of a differential correction: the Newton steps
+#: and the convergence test need the flow and its STM to better than this.
+MAX_CORRECTION_TOLERANCE = 1e-8
 
 
 @dataclass(frozen=True)
@@ -89,7 +98,7 @@ def stability(monodromy):
     -------
     Stability
     """
-    m = cr3bp.check_finite("monodromy", monodromy)
+    m = checks.check_finite("monodromy", monodromy)
     if m.shape != (4, 4):
         raise InputError(f"monodromy must be a 4x4 matrix, got shape {m.shape}")
     nu = 0.5 * (float(np.trace(m)) - 2.0)
@@ -146,35 +155,33 @@ class PeriodicOrbit:
         return float(np.linalg.norm(self.state - cr3bp.l4_state(self.mass_ratio)))
 
 
-def _check_period(period):
-    try:
-        value = float(period)
-    except (TypeError, ValueError):
-        raise InputError(f"period must be a positive number, got {period!r}") from None
-    if not math.isfinite(value) or value <= 0.0:
-        raise InputError(f"period must be finite and > 0, got {period!r}")
-    return value
+def check_correction_tolerances(rtol, atol):
+    """The integrator tolerances of a differential correction, as floats.
 
+    Parameters
+    ----------
+    rtol, atol : float
+        Each in (0, :data:`MAX_CORRECTION_TOLERANCE`] = (0, 1e-8].
 
-def _check_tolerance(name, value, high=1.0):
-    try:
-        tol = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number in (0, {high}), got {value!r}") from None
-    if not math.isfinite(tol) or not 0.0 < tol < high:
-        raise InputError(f"{name} must be in (0, {high}), got {value!r}")
-    return tol
+    Returns
+    -------
+    (float, float)
 
-
-def _check_iterations(max_iterations):
-    try:
-        ok = not isinstance(max_iterations, bool) and int(max_iterations) == max_iterations \
-            and max_iterations >= 1
-    except (TypeError, ValueError):
-        ok = False
-    if not ok:
-        raise InputError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
-    return int(max_iterations)
+    Raises
+    ------
+    InputError
+        Naming the parameter and the range: a looser integration cannot resolve a periodic
+        orbit (its noise would pass for convergence).
+    """
+    out = []
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        try:
+            out.append(checks.check_number(name, value, low=0.0, low_open=True,
+                                           high=MAX_CORRECTION_TOLERANCE))
+        except InputError as exc:
+            raise InputError(f"{exc} (differential correction needs an accurate "
+                             "integration)") from None
+    return tuple(out)
 
 
 def jacobi_gradient(state, mass_ratio):
@@ -206,8 +213,8 @@ def closure_error(state, period, mass_ratio, rtol=1e-13, atol=1e-13):
         ``(x, y, vx, vy) - (x_L4, y_L4, 0, 0)``).
     """
     mu = cr3bp.check_mass_ratio(mass_ratio)
-    x0 = cr3bp.check_state(state)
-    t = _check_period(period)
+    x0 = checks.check_state(state)
+    t = checks.check_positive("period", period)
     amplitude = np.linalg.norm(x0 - cr3bp.l4_state(mu))
     if amplitude < _EQUILIBRIUM_DISTANCE:
         raise InputError(f"state must differ from L4 by more than {_EQUILIBRIUM_DISTANCE:g} "
@@ -245,17 +252,20 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
         ``|X(T) - X0| / |X0 - X_L4|`` together with the phase and Jacobi conditions measured
         in the same relative units.  0 < tol < 1.  For small orbits it is raised to the
         integration noise floor ``10 rtol |X0| / |X0 - X_L4|`` (e.g. 2e-10 for a distance
-        0.005 from L4 with rtol = 1e-13); the attained value is ``closure_error``.
+        0.005 from L4 with rtol = 1e-13), but never above 1e-8; the attained value is
+        ``closure_error``.
     max_iterations : int
-        Maximum number of Newton updates.
+        Maximum number of Newton updates, >= 1.
     rtol, atol : float
-        Tolerances of the variational integration (:func:`orbits.integrate.propagate_stm`).
+        Tolerances of the variational integration (:func:`orbits.integrate.propagate_stm`),
+        each in (0, 1e-8] (:func:`check_correction_tolerances`).
     reference : array_like (4,), optional
-        State defining the phase condition's Poincare section (default: the guess).
+        State defining the phase condition's Poincare section (default: the guess); not an
+        equilibrium.
     min_iterations : int
-        Newton updates applied even when the guess already meets ``tol``: a guess that is
-        good to 1e-12 still differs from the true orbit, and measuring that difference needs
-        the orbit resolved to the integration's accuracy.
+        Newton updates applied even when the guess already meets ``tol``, 0 <= min_iterations
+        <= max_iterations: a guess that is good to 1e-12 still differs from the true orbit,
+        and measuring that difference needs the orbit resolved to the integration's accuracy.
 
     Returns
     -------
@@ -271,44 +281,86 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
         ``reached`` holds ``state``, ``period``, ``iterations`` and ``residual``.
     """
     mu = cr3bp.check_mass_ratio(mass_ratio)
-    x0 = cr3bp.check_state(state).copy()
-    t = _check_period(period)
+    x0 = checks.check_state(state).copy()
+    t = checks.check_positive("period", period)
     if fix not in FIXES:
         raise InputError(f"fix must be 'jacobi' or 'period', got {fix!r}")
-    tol = _check_tolerance("tol", tol)
-    max_iterations = _check_iterations(max_iterations)
-    rtol = _check_tolerance("rtol", rtol)
-    atol = _check_tolerance("atol", atol)
-    xl4 = cr3bp.l4_state(mu)
-    x_ref = x0.copy() if reference is None else cr3bp.check_state(reference, "reference")
-    amp_guess = np.linalg.norm(x0 - xl4)
+    tol = checks.check_tolerance("tol", tol)
+    max_iterations = checks.check_integer("max_iterations", max_iterations, low=1)
+    min_iterations = checks.check_integer("min_iterations", min_iterations, low=0,
+                                          high=max_iterations)
+    rtol, atol = check_correction_tolerances(rtol, atol)
+    x_ref = x0.copy() if reference is None else checks.check_state(reference, "reference")
+    amp_guess = np.linalg.norm(x0 - cr3bp.l4_state(mu))
     if amp_guess < _EQUILIBRIUM_DISTANCE:
         raise InputError(f"state must differ from L4 by more than {_EQUILIBRIUM_DISTANCE:g} "
                          f"(the guess is the equilibrium), got distance {amp_guess:.3g}")
+    c_target = None
     if fix == "jacobi":
         c_target = cr3bp.jacobi_constant(x0, mu) if jacobi_constant is None else \
-            float(cr3bp.check_finite("jacobi_constant", jacobi_constant))
+            checks.check_number("jacobi_constant", jacobi_constant)
     elif jacobi_constant is not None:
         raise InputError("jacobi_constant is only used with fix='jacobi', got fix='period'")
 
+    conditions = section_conditions(x_ref, mu, jacobi_constant=c_target, name="reference")
+    return newton_periodic(x0, t, mu, conditions, free_period=(fix == "jacobi"), tol=tol,
+                           max_iterations=max_iterations, rtol=rtol, atol=atol,
+                           min_iterations=min_iterations)
+
+
+def section_conditions(reference, mass_ratio, jacobi_constant=None, name="reference"):
+    """The phase condition and, optionally, the Jacobi-constant condition of a correction.
+
+    The rows, in the relative units of the closure (divided by ``amp = |X0 - X_L4|``), are
+
+    * phase: ``n . (X0 - X_ref) / amp`` with ``n = f(X_ref) / |f(X_ref)|``: X0 stays on the
+      Poincare section through ``reference`` normal to the flow;
+    * Jacobi (with ``jacobi_constant``): ``(C(X0) - C*) / (|grad C(X_ref)| amp)``.
+
+    Parameters
+    ----------
+    reference : array_like (4,)
+        Synodic state through which the section passes (already validated).
+    mass_ratio : float
+        Already validated.
+    jacobi_constant : float, optional
+        Target ``C*``; None for the phase row alone.
+    name : str
+        What ``reference`` is called in the error message.
+
+    Returns
+    -------
+    callable
+        ``conditions(X0, T, amp) -> (rows (k,), gradients (k, 5))`` for
+        :func:`newton_periodic` (gradients with respect to (X0, T)).
+
+    Raises
+    ------
+    InputError
+        If ``reference`` is an equilibrium (``|f| <= 1e-9``: the flow does not define a section
+        there).
+    """
+    mu = mass_ratio
+    x_ref = np.array(reference, dtype=float)
     f_ref = cr3bp.acceleration(x_ref, mu)
     f_norm = np.linalg.norm(f_ref)
-    if f_norm == 0.0:
-        raise InputError("reference must not be an equilibrium (the flow defines the phase section)")
+    if not f_norm > _EQUILIBRIUM_DISTANCE:  # the flow's size is about the distance from L4
+        raise InputError(f"{name} must not be an equilibrium (the flow defines the phase "
+                         f"section), got a state where |f| = {f_norm:.3g} <= "
+                         f"{_EQUILIBRIUM_DISTANCE:g}")
     n_ref = f_ref / f_norm
+    phase_grad = np.concatenate([n_ref, [0.0]])
     g_scale = np.linalg.norm(jacobi_gradient(x_ref, mu))
 
     def conditions(x, _t, amp):
         rows = [n_ref @ (x - x_ref) / amp]
-        grads = [np.concatenate([n_ref, [0.0]]) / amp]
-        if fix == "jacobi":
-            rows.append((cr3bp.jacobi_constant(x, mu) - c_target) / (g_scale * amp))
+        grads = [phase_grad / amp]
+        if jacobi_constant is not None:
+            rows.append((cr3bp.jacobi_constant(x, mu) - jacobi_constant) / (g_scale * amp))
             grads.append(np.concatenate([jacobi_gradient(x, mu) / g_scale, [0.0]]) / amp)
         return np.array(rows), np.array(grads)
 
-    return newton_periodic(x0, t, mu, conditions, free_period=(fix == "jacobi"), tol=tol,
-                           max_iterations=max_iterations, rtol=rtol, atol=atol,
-                           min_iterations=min_iterations)
+    return conditions
 
 
 def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol=1e-11,
@@ -325,6 +377,10 @@ def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol
         of the closure (divide by ``amp = |X0 - X_L4|``); gradients with respect to (X0, T).
     free_period : bool
         Whether T is an unknown.
+    tol, max_iterations, rtol, atol
+        As in :func:`correct_orbit` (validated by the caller).  The residual is accepted below
+        ``max(tol, min(10 rtol |X0| / |X0 - X_L4|, 1e-8))``: the integration noise floor for
+        small orbits, never above 1e-8.
     collapse_distance : float, optional
         Raise once ``|X0 - X_L4|`` falls below it (default 1e-3 of the guess's distance).
     min_iterations : int
@@ -373,13 +429,16 @@ def newton_periodic(state, period, mass_ratio, conditions, free_period=True, tol
             raise failure(f"the correction diverged (non-finite residual after {iterations} "
                           "iterations)", norm)
         # below what the integration resolves (about rtol |X| absolute) a smaller relative
-        # residual is noise, so for small orbits the threshold rises to that floor
-        if (norm <= max(tol, _NOISE_FACTOR * rtol * np.linalg.norm(x0) / amp)
-                and iterations >= min_iterations):
+        # residual is noise, so for small orbits the threshold rises to that floor, but not
+        # past _MAX_NOISE_THRESHOLD (a looser "floor" would pass non-periodic states)
+        threshold = max(tol, min(_NOISE_FACTOR * rtol * np.linalg.norm(x0) / amp,
+                                 _MAX_NOISE_THRESHOLD))
+        if norm <= threshold and iterations >= min_iterations:
             break
         if iterations >= max_iterations:
             raise failure(f"differential correction did not converge in {max_iterations} "
-                          f"iterations (scaled residual {norm:.3g} > tol {tol:g})", norm)
+                          f"iterations (scaled residual {norm:.3g} > threshold {threshold:.3g})",
+                          norm)
         if len(residuals) > 4 and norm > 1e3 * min(residuals):
             raise failure(f"differential correction diverged (scaled residual grew from "
                           f"{min(residuals):.3g} to {norm:.3g} in {iterations} iterations)", norm)

@@ -32,10 +32,11 @@ Failures
 --------
 A case that fails numerically -- an amplitude far past the series' radius of convergence
 (:meth:`orbits.series.L4Model.check_amplitude`), an integration or correction failure, a model
-that cannot be built (internal resonance) -- becomes a row with ``status`` 'failed', the stage
-and the message in ``message`` and NaN in what was not reached; the sweep goes on.  Warnings
-(amplitude past the estimated radius, small divisors) are kept in ``warnings``.  Bad input
-raises :class:`orbits.errors.InputError` before any work starts.
+that cannot be built (internal resonance), a series state the verification refuses (an amplitude
+so small that the state is L4 itself) -- becomes a row with ``status`` 'failed', the stage and
+the message in ``message`` and NaN in what was not reached; the sweep goes on.  Warnings
+(amplitude past the estimated radius, small divisors) are kept in ``warnings``.  Bad input to
+the sweep itself raises :class:`orbits.errors.InputError` before any work starts.
 """
 
 import concurrent.futures
@@ -48,9 +49,9 @@ import time
 
 import numpy as np
 
-from . import cr3bp, files
+from . import checks, cr3bp, files
 from .errors import InputError, NumericalFailure
-from .periodic import verify_orbit
+from .periodic import check_correction_tolerances, verify_orbit
 from .series import build_model
 
 #: Columns of a sweep row.  Times in seconds, frame synodic barycentric, nondimensional units.
@@ -80,10 +81,9 @@ _TEXT = {"family", "master", "status", "message", "warnings"}
 def process_pool(workers):
     """A ``ProcessPoolExecutor`` of ``workers`` processes started with "spawn" (numba's OpenMP
     threading layer is not fork-safe).  Use it as a context manager."""
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
-        raise InputError(f"workers must be an integer >= 1, got {workers!r}")
     return concurrent.futures.ProcessPoolExecutor(
-        max_workers=int(workers), mp_context=multiprocessing.get_context("spawn"))
+        max_workers=checks.check_integer("workers", workers, low=1),
+        mp_context=multiprocessing.get_context("spawn"))
 
 
 def _as_list(name, value, kinds):
@@ -94,25 +94,13 @@ def _as_list(name, value, kinds):
 
 
 def _check_orders(orders):
-    out = []
-    for order in _as_list("orders", orders, (int, np.integer)):
-        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-            raise InputError(f"orders must be integers >= 1, got {order!r}")
-        out.append(int(order))
-    return out
+    return [checks.check_integer("orders", order, low=1)
+            for order in _as_list("orders", orders, (int, np.integer))]
 
 
 def _check_amplitudes(amplitudes):
-    out = []
-    for amp in _as_list("amplitudes", amplitudes, (int, float, np.number)):
-        try:
-            val = float(amp)
-        except (TypeError, ValueError):
-            raise InputError(f"amplitudes must be numbers > 0, got {amp!r}") from None
-        if not math.isfinite(val) or val <= 0.0:
-            raise InputError(f"amplitudes must be finite and > 0, got {amp!r}")
-        out.append(val)
-    return out
+    return [checks.check_positive("amplitudes", amp)
+            for amp in _as_list("amplitudes", amplitudes, (int, float, np.number))]
 
 
 def _empty_row():
@@ -127,9 +115,11 @@ def _run_case(model, amplitude, correct, rtol, atol):
     """One case: series orbit at ``amplitude`` and its verification (runs on a worker)."""
     row = _empty_row()
     start = time.perf_counter()
+    # the sweep's parameters were checked before any work: an InputError here belongs to this
+    # case alone (e.g. a series state too close to L4 to measure) and fails only its row
     try:
         orbit = model.orbit(amplitude)
-    except NumericalFailure as exc:
+    except (NumericalFailure, InputError) as exc:
         row.update(evaluation_time=time.perf_counter() - start, status="failed",
                    message=f"series: {exc}")
         return row
@@ -144,13 +134,13 @@ def _run_case(model, amplitude, correct, rtol, atol):
         if correct:
             row.update(period_error=check.period_error, state_error=check.state_error,
                        true_period=check.true_orbit.period)
-    except NumericalFailure as exc:
+    except (NumericalFailure, InputError) as exc:
         stage = "correction" if correct else "integration"
         if correct:  # keep the closure when only the correction failed
             try:
                 row["closure_error"] = verify_orbit(orbit.state, orbit.period, model.mass_ratio,
                                                     rtol=rtol, atol=atol).closure_error
-            except NumericalFailure:
+            except (NumericalFailure, InputError):
                 stage = "integration"
         row.update(status="failed", message=f"{stage}: {exc}")
     row["verification_time"] = time.perf_counter() - start
@@ -179,7 +169,8 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
     master : {'tangential', 'radial'}
         Master axis of the series (see :func:`orbits.series.build_model`).
     rtol, atol : float
-        Integrator tolerances of the verification.
+        Integrator tolerances of the verification, each in (0, 1); with ``correct`` in
+        (0, 1e-8] (:func:`orbits.periodic.check_correction_tolerances`).
     progress : callable, optional
         Called as ``progress(done, total)`` after each finished case (in this process).
 
@@ -209,9 +200,10 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
     cr3bp.check_master(master)
     orders = _check_orders(orders)
     amps = _check_amplitudes(amplitudes)
-    for name, tol in (("rtol", rtol), ("atol", atol)):
-        if not (isinstance(tol, (int, float, np.floating)) and math.isfinite(tol) and tol > 0):
-            raise InputError(f"{name} must be finite and > 0, got {tol!r}")
+    if correct:
+        rtol, atol = check_correction_tolerances(rtol, atol)
+    else:
+        rtol, atol = checks.check_tolerance("rtol", rtol), checks.check_tolerance("atol", atol)
     if executor is not None and not isinstance(executor, concurrent.futures.Executor):
         raise InputError(f"executor must be a concurrent.futures.Executor, got {executor!r}")
 

@@ -9,7 +9,7 @@ import os
 import numpy as np
 import pytest
 
-from orbits import cli, continuation, cr3bp, data, files, periodic, studies
+from orbits import cli, continuation, cr3bp, data, files, periodic, studies, symbolic
 from orbits.errors import InputError
 from orbits.series import build_model
 
@@ -65,10 +65,10 @@ def test_family_tables_seeded_by_the_series_and_verified(products):
         table = read_table(path)
         assert len(table) == data.QUICK_PARAMETERS["family_count"]
         # the seed recorded is the order-9 series orbit, not the linear one
-        state, period = data.series_seed(EARTH_MOON, family, 0.01, 9)
+        orbit = build_model(EARTH_MOON, family, 9).orbit(0.01)
         params = next(line for line in comments(path) if line.startswith("# parameters: "))
-        assert f"seed_period={float(period)}" in params
-        assert str([float(v) for v in state]) in params
+        assert f"seed_period={float(orbit.period)}" in params
+        assert str([float(v) for v in orbit.state]) in params
         for member in table:
             x0 = np.array([float(member[k]) for k in ("x", "y", "vx", "vy")])
             t = float(member["period"])
@@ -76,52 +76,88 @@ def test_family_tables_seeded_by_the_series_and_verified(products):
             assert float(member["jacobi_constant"]) == cr3bp.jacobi_constant(x0, EARTH_MOON)
 
 
+# every monomial u^i v^j of degree 1 to 3, built here independently of orbits.polynomials
+ALL_MONOMIALS = {(i, d - i) for d in (1, 2, 3) for i in range(d + 1)}
+
+
 def test_third_order_coefficients(products):
     out, _ = products
     table = read_table(os.path.join(out, "earth-moon_third_order.csv"))
     assert {r["family"] for r in table} == {"long", "short"}
     assert {r["relation"] for r in table} == {"F1", "F2", "g", "paper"}
-    for row in table:
-        assert abs(float(row["coefficient"]) - float(row["sympy"])) <= \
-            1e-10 * max(1.0, abs(float(row["sympy"])))
-        assert float(row["difference"]) == float(row["coefficient"]) - float(row["sympy"])
     for family in ("long", "short"):
-        rel = build_model(EARTH_MOON, family, 3).relations
+        model = build_model(EARTH_MOON, family, 3)
+        # the second route, recomputed here: sympy's closed forms (a term sympy omits is 0)
+        sym = symbolic.third_order_numeric(model.expansion, family)
         rows = [r for r in table if r["family"] == family]
-        g = {(int(r["i"]), int(r["j"])): float(r["coefficient"]) for r in rows
-             if r["relation"] == "g"}
-        assert g == rel.reduced_coefficients()  # every term of g, degree 1 to 3
+        for name in ("F1", "F2", "g"):
+            coeffs = {(int(r["i"]), int(r["j"])): float(r["coefficient"]) for r in rows
+                      if r["relation"] == name}
+            assert set(coeffs) == ALL_MONOMIALS, name  # no coefficient missing, none extra
+            for monomial in ALL_MONOMIALS:
+                expected = float(sym[name].get(monomial, 0.0))
+                assert abs(coeffs[monomial] - expected) <= 1e-10 * max(1.0, abs(expected)), \
+                    (name, monomial)
+        # g's coefficients are not all zero or trivially equal: the reduced equation has
+        # xi'' = -omega^2 xi + ..., omega the family's linear frequency
+        omega = cr3bp.linear_modes(EARTH_MOON).frequency(family)
+        g10 = next(float(r["coefficient"]) for r in rows
+                   if r["relation"] == "g" and (int(r["i"]), int(r["j"])) == (1, 0))
+        assert g10 == pytest.approx(-omega ** 2, rel=1e-12)
+        # the paper's S1..S5 of Eq. (42) against the sympy route: S1 = -g_10, S2..S5 = g terms
         paper = {r["paper_name"]: float(r["coefficient"]) for r in rows if r["relation"] == "paper"}
-        expected = rel.paper_coefficients()
-        assert paper == {k: expected[k] for k in ("S1", "S2", "S3", "S4", "S5")}
-        assert paper["S1"] == -g[(1, 0)] and paper["S4"] == g[(1, 2)]
-        f2 = {(int(r["i"]), int(r["j"])): float(r["coefficient"]) for r in rows
-              if r["relation"] == "F2"}
-        assert f2 == {(i, j): float(rel.f2[i, j]) for (i, j) in f2}
+        assert set(paper) == {"S1", "S2", "S3", "S4", "S5"}
+        for label, monomial, sign in (("S1", (1, 0), -1.0), ("S2", (2, 0), 1.0),
+                                      ("S3", (0, 2), 1.0), ("S4", (1, 2), 1.0),
+                                      ("S5", (3, 0), 1.0)):
+            expected = sign * float(sym["g"][monomial])
+            assert paper[label] == pytest.approx(expected, rel=1e-10, abs=1e-10), label
 
 
 def test_interrupted_run_leaves_no_partial_files(tmp_path, monkeypatch):
     out = tmp_path / "data"
     out.mkdir()
-    (out / "earth-moon_third_order.csv").write_text("old\n")
-    real = files.atomic_write_bytes
+    for name in data.FILES:
+        (out / name).write_text(f"old {name}\n")
+    seen = []
 
-    def failing(path, payload):
-        if os.path.basename(path) == "earth-moon_third_order.csv":
-            # fail inside the write, after the temporary file exists
-            monkeypatch.setattr(files.os, "replace", _raise_interrupt)
-        return real(path, payload)
+    def interrupted_replace(src, dst):
+        # the first rename: by now every new file must already be written in full
+        seen.append(sorted(n for n in os.listdir(out) if n.startswith(".tmp-")))
+        raise KeyboardInterrupt
 
-    monkeypatch.setattr(files, "atomic_write_bytes", failing)
+    monkeypatch.setattr(files.os, "replace", interrupted_replace)
     with pytest.raises(KeyboardInterrupt):
         data.generate_data(out, quick=True)
-    names = sorted(os.listdir(out))
-    assert not [n for n in names if n.startswith(".tmp-")]
-    assert (out / "earth-moon_third_order.csv").read_text() == "old\n"
+    assert len(seen) == 1 and len(seen[0]) == len(data.FILES)
+    # no temporary file left, and not one of the four old files replaced
+    assert sorted(os.listdir(out)) == sorted(data.FILES)
+    for name in data.FILES:
+        assert (out / name).read_text() == f"old {name}\n"
 
 
-def _raise_interrupt(src, dst):
-    raise KeyboardInterrupt
+def test_group_write_failing_midway_removes_the_rest(tmp_path, monkeypatch):
+    paths = [tmp_path / name for name in ("a.csv", "b.csv", "c.csv")]
+    for path in paths:
+        path.write_text("old\n")
+    real = os.replace
+    calls = []
+
+    def second_fails(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError("disk gone (simulated)")
+        return real(src, dst)
+
+    monkeypatch.setattr(files.os, "replace", second_fails)
+    with pytest.raises(OSError, match="simulated"):
+        files.atomic_write_group({path: f"new {path.name}\n" for path in paths})
+    # the first file was renamed, the others stay old, and no temporary file remains
+    assert [p.read_text() for p in paths] == ["new a.csv\n", "old\n", "old\n"]
+    assert sorted(os.listdir(tmp_path)) == ["a.csv", "b.csv", "c.csv"]
+    monkeypatch.setattr(files.os, "replace", real)
+    assert files.atomic_write_group({path: "x\n" for path in paths}) == tuple(map(str, paths))
+    assert [p.read_text() for p in paths] == ["x\n"] * 3
 
 
 def test_failed_computation_writes_nothing(tmp_path, monkeypatch):

@@ -268,6 +268,8 @@ def test_batch_input_validation():
         propagate_batch(np.tile(NEAR_L4, (3, 1)), [1.0, 2.0], MU)
     with pytest.raises(InputError, match="duration"):
         propagate_batch(np.tile(NEAR_L4, (2, 1)), [1.0, np.nan], MU)
+    with pytest.raises(InputError, match="duration must be a number"):
+        propagate_batch(np.tile(NEAR_L4, (2, 1)), True, MU)
     assert propagate_batch(np.zeros((0, 4)), 1.0, MU).states.shape == (0, 4)
 
 
@@ -338,6 +340,14 @@ def test_non_finite_guard():
     (dict(max_steps=0), "max_steps"),
     (dict(max_steps=2.5), "max_steps"),
     (dict(min_radius=-1.0), "min_radius"),
+    # booleans are not numbers here, and non-numbers give the package's message, not numpy's
+    (dict(duration=True), r"duration must be a number"),
+    (dict(rtol=True), r"rtol must be a number"),
+    (dict(atol=False), r"atol must be a number"),
+    (dict(max_steps=True), r"max_steps must be an integer >= 1"),
+    (dict(min_radius=True), r"min_radius must be a number"),
+    (dict(state="abcd"), "state must be"),
+    (dict(state=[0.5, 0.8, "x", 0.0]), "state must be"),
 ])
 def test_input_errors(kwargs, match):
     args = dict(state=NEAR_L4, duration=5.0, mass_ratio=MU)

@@ -196,8 +196,20 @@ def test_collapse_onto_l4_is_reported():
     (dict(fix="energy"), "fix"),
     (dict(tol=0.0), "tol"),
     (dict(max_iterations=0), "max_iterations"),
+    (dict(max_iterations="a"), r"max_iterations must be an integer >= 1"),
+    (dict(max_iterations=True), "max_iterations"),
+    (dict(min_iterations=-1), r"min_iterations must be an integer >= 0 and <= 25"),
+    (dict(min_iterations=2.5), "min_iterations"),
+    (dict(min_iterations="a"), "min_iterations"),
+    (dict(min_iterations=True), "min_iterations"),
+    (dict(min_iterations=4, max_iterations=3), r"min_iterations must be an integer >= 0 and <= 3"),
     (dict(fix="period", jacobi_constant=3.0), "jacobi_constant"),
+    (dict(jacobi_constant="high"), "jacobi_constant"),
     (dict(state=list(cr3bp.l4_state(EARTH_MOON))), "state"),
+    (dict(reference=[0.48, 0.86, 0.0]), "reference"),
+    (dict(reference=list(cr3bp.l4_state(EARTH_MOON))), "reference must not be an equilibrium"),
+    (dict(period=True), "period"),
+    (dict(tol=True), "tol"),
 ])
 def test_bad_input(kwargs, name):
     args = dict(state=cr3bp.linear_orbit_state(EARTH_MOON, "short", 0.02), period=6.58,
@@ -249,3 +261,60 @@ def test_cli_correct_failures(capsys):
         assert exit_code(argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and word in err
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(rtol=0.5), "rtol"), (dict(rtol=1e-7), "rtol"), (dict(atol=1e-3), "atol"),
+    (dict(rtol=0.0), "rtol"), (dict(atol=math.nan), "atol"), (dict(rtol=True), "rtol"),
+])
+def test_loose_integration_refused(kwargs, name):
+    # rtol = 0.5 used to return the guess after 0 iterations as "converged" (closure 0.31)
+    state, period = seed(EARTH_MOON, "short", 0.02)
+    with pytest.raises(InputError, match=rf"{name} must be .*<= 1e-08.*accurate integration"):
+        periodic.correct_orbit(state, period, EARTH_MOON, **kwargs)
+
+
+@pytest.mark.parametrize("family", ["short", "long"])
+def test_loosest_allowed_tolerance_still_gives_an_orbit(family):
+    # at rtol = atol = 1e-8 and a distance 0.001 from L4 the noise floor 10 rtol |X0| / amp is
+    # 1e-4; capped at 1e-8 the returned orbit closes to that under an accurate integration
+    state, period = seed(EARTH_MOON, family, 0.001)
+    orbit = periodic.correct_orbit(state, period, EARTH_MOON, rtol=1e-8, atol=1e-8)
+    assert orbit.closure_error <= 1e-8 and orbit.iterations >= 1
+    final = scipy_flow(orbit.state, orbit.period, EARTH_MOON)
+    amp = np.linalg.norm(orbit.state - cr3bp.l4_state(EARTH_MOON))
+    assert np.linalg.norm(final - orbit.state) / amp < 1e-8
+
+
+def test_min_iterations_forces_updates():
+    mu = EARTH_MOON
+    orbit = periodic.correct_orbit(*seed(mu, "short", 0.03), mu)
+    again = periodic.correct_orbit(orbit.state, orbit.period, mu)
+    assert again.iterations == 0  # already periodic: nothing to update
+    forced = periodic.correct_orbit(orbit.state, orbit.period, mu, min_iterations=3)
+    assert forced.iterations == 3 and len(forced.residuals) == 4
+    check_orbit(forced, mu)
+    # the updates stay on the same orbit (phase and Jacobi constant held)
+    assert np.linalg.norm(forced.state - orbit.state) < 1e-9
+    # min_iterations = max_iterations is allowed
+    assert periodic.correct_orbit(orbit.state, orbit.period, mu, min_iterations=2,
+                                  max_iterations=2).iterations == 2
+
+
+def test_reference_sets_the_phase_section():
+    mu = EARTH_MOON
+    orbit = periodic.correct_orbit(*seed(mu, "long", 0.03), mu)
+    # a point a quarter period along the orbit (by scipy) defines the section
+    point = scipy_flow(orbit.state, orbit.period / 4.0, mu)
+    guess = point + np.array([3e-5, -2e-5, 1e-5, 2e-5])
+    with_ref = periodic.correct_orbit(guess, orbit.period, mu, reference=point,
+                                      jacobi_constant=orbit.jacobi_constant)
+    check_orbit(with_ref, mu)
+    # the section through `point` meets the orbit at `point` itself
+    assert np.linalg.norm(with_ref.state - point) < 1e-8
+    assert with_ref.period == pytest.approx(orbit.period, rel=1e-9)
+    # through the guess instead, the corrected state is a different point of the orbit
+    without = periodic.correct_orbit(guess, orbit.period, mu, jacobi_constant=orbit.jacobi_constant)
+    assert np.linalg.norm(without.state - point) > 1e-6
+    flow = cr3bp.acceleration(guess, mu)
+    assert abs((without.state - guess) @ flow) / np.linalg.norm(flow) < 1e-10

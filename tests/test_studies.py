@@ -83,6 +83,21 @@ def test_failed_cases_are_rows_not_aborts():
     assert np.isnan(ok["period_error"])  # no correction asked for
 
 
+@pytest.mark.parametrize("correct", [False, True])
+def test_case_refused_by_the_verification_is_a_failed_row(correct):
+    # eps = 1e-10 is a valid amplitude, but its series state is within 1e-9 of L4, where the
+    # relative closure is undefined: that case fails alone, the sweep goes on
+    rows = studies.convergence_sweep(EARTH_MOON, "short", [3], [1e-10, 0.01], correct=correct)
+    tiny, ok = rows
+    assert tiny["status"] == "failed" and tiny["message"].startswith("integration:")
+    assert "must differ from L4" in tiny["message"]
+    assert math.isnan(tiny["closure_error"]) and math.isnan(tiny["period_error"])
+    assert np.isfinite(tiny["period"])  # the series orbit itself was evaluated
+    assert ok["status"] == "ok" and ok["closure_error"] < 1e-5
+    if correct:
+        assert np.isfinite(ok["period_error"])
+
+
 def test_failed_correction_keeps_the_closure():
     # order 1 at eps = 0.2 on the long family: the correction runs away
     row = studies.convergence_sweep(EARTH_MOON, "long", [1], [0.2], correct=True)[0]
@@ -139,6 +154,11 @@ class RefusingExecutor(concurrent.futures.Executor):
     (dict(family="medium"), "family"),
     (dict(mass_ratio=0.05), "mass_ratio|mass ratio|mu"),
     (dict(rtol=0.0), "rtol"),
+    (dict(rtol=True), r"rtol must be a number"),
+    (dict(atol=2.0), "atol"),
+    (dict(amplitudes=[True]), "amplitudes"),
+    # the correction needs an accurate integration: refused for the sweep, not case by case
+    (dict(correct=True, rtol=1e-6), "rtol.*accurate integration"),
 ])
 def test_bad_input_before_any_work(kwargs, match):
     args = dict(mass_ratio=EARTH_MOON, family="long", orders=[1, 3], amplitudes=[0.01])
