@@ -3,7 +3,8 @@ traditional eigenproblem and, where one exists, the exact solution (Yang et al. 
 
 Units: SI (kg, N/m, Pa, m, kg/m^3); frequencies in rad/s unless the option or key says Hz or
 nondimensional.  JSON goes to stdout only with ``--json``.  Input mistakes exit with status 2 and
-one line on stderr naming the parameter and its allowed range.
+one line on stderr naming the option and its allowed range; numerical failures exit with
+status 1.
 """
 
 import csv
@@ -13,15 +14,24 @@ import sys
 
 import numpy as np
 
-from orbits.cli import (OneLineParser, add_json, emit, finite_float, number_list, positive_int,
-                        run)
+from orbits.cli import (OneLineParser, add_json, check_outputs, emit, finite_float, number_list,
+                        positive_int, run)
+from orbits.errors import InputError
 from orbits.files import atomic_write_text, package_version
 
 from . import discrete, rotors, sandwich, timoshenko
 
+#: Options that take one number: run() rewrites ``--opt -1`` to ``--opt=-1`` so that negative
+#: values reach the validators (argparse would take ``-1`` or ``-3e3`` for an option).
+NUMBER_OPTIONS = ("--m1", "--m2", "--k1", "--k2", "--thickness-ratio", "--shear-coefficient",
+                  "--poisson", "--youngs-modulus", "--density", "--length",
+                  "--core-shear-modulus", "--face-density", "--core-density",
+                  "--face-thickness", "--core-thickness", "--mass", "--stiffness", "--speed",
+                  "--jt", "--jp", "--d11", "--d12", "--d22", "--max-speed", "--orders")
 
-def _pos(name):
-    return finite_float(name, low=0.0, low_open=True)
+
+def _pos(option):
+    return finite_float(option, low=0.0, low_open=True)
 
 
 # ------------------------------------------------------------------ two-dof
@@ -57,29 +67,37 @@ def _add_two_dof(sub):
 
 def _cmd_timoshenko(args):
     params = (args.thickness_ratio, args.modes, args.shear_coefficient, args.poisson)
-    all_methods = {name: fn(*params) for name, fn in timoshenko.METHODS.items()}
-    res = all_methods[args.method]
+    # the chosen method, plus the cheap O(N) closed forms beside it; 2N Ritz (O(N^4)) only when
+    # chosen or asked for with --compare
+    names = [args.method] + [m for m in ("substitution", "exact") if m != args.method]
+    if args.compare and "ritz" not in names:
+        names.append("ritz")
+    results = {name: timoshenko.METHODS[name](*params) for name in names}
+    res = results[args.method]
     payload = {"frequencies": res.frequencies, "method": args.method,
                "second_spectrum": res.second_spectrum, "ratios": res.ratios,
-               "exact": all_methods["exact"].frequencies,
-               "shear_coefficient": res.shear_coefficient, "poisson": res.poisson}
+               "exact": results["exact"].frequencies,
+               "shear_coefficient": res.shear_coefficient, "poisson": res.poisson,
+               "comparison": {name: r.frequencies for name, r in results.items()}}
     if args.method == "substitution":
         payload["rejected_spurious"] = res.rejected
     material = (args.youngs_modulus, args.density, args.length)
     if any(v is not None for v in material):
         if any(v is None for v in material):
-            raise ValueError("--youngs-modulus, --density and --length go together "
+            raise InputError("--youngs-modulus, --density and --length go together "
                              "(rad/s needs all three)")
         payload["angular_frequencies"] = timoshenko.angular_frequencies(
             res.frequencies, args.youngs_modulus, args.density,
             args.thickness_ratio * args.length, args.length)
+    shown = [m for m in ("substitution", "ritz", "exact") if m in results]
     lines = [f"simply supported Timoshenko beam, h/L = {args.thickness_ratio:g}, kappa = "
              f"{res.shear_coefficient:g}, nu = {res.poisson:g}; Omega = "
              "(omega^2 rho A L^4 / (E I))^(1/4), first spectrum",
-             "   n  substitution          ritz (2N)             exact                 lambda"]
+             "   n  " + "  ".join(f"{('ritz (2N)' if m == 'ritz' else m):20s}" for m in shown)
+             + "  lambda"]
     for j in range(args.modes):
-        lines.append(f"{j + 1:>4}  " + "  ".join(f"{all_methods[m].frequencies[j]:20.15g}"
-                                                for m in ("substitution", "ritz", "exact"))
+        lines.append(f"{j + 1:>4}  " + "  ".join(f"{results[m].frequencies[j]:20.15g}"
+                                                for m in shown)
                      + f"  {res.ratios[j]:.6g}")
     if "angular_frequencies" in payload:
         lines.append("omega (rad/s, " + args.method + "): "
@@ -94,11 +112,15 @@ def _add_timoshenko(sub):
     p = sub.add_parser("timoshenko", help="simply supported Timoshenko beam (nondimensional Omega)",
                        description="Simply supported Timoshenko beam, Section 3: first-spectrum "
                                    "frequencies Omega = (omega^2 rho A L^4/(E I))^(1/4), "
-                                   "ascending, by the chosen method; the text output shows all "
-                                   "three methods side by side.  A = b h, I = b h^3/12, "
+                                   "ascending, by the chosen method, beside substitution and the "
+                                   "exact solution (JSON 'comparison'); 2N Ritz, O(N^4), only "
+                                   "with --method ritz or --compare.  A = b h, I = b h^3/12, "
                                    "G = E/(2(1+nu)).")
-    p.add_argument("--thickness-ratio", type=finite_float("--thickness-ratio"), required=True,
-                   metavar="H_OVER_L", help="h/L, in (0, 1) (required)")
+    p.add_argument("--thickness-ratio", required=True, metavar="H_OVER_L",
+                   type=finite_float("--thickness-ratio", low=timoshenko.MIN_THICKNESS_RATIO,
+                                high=1.0, high_open=True),
+                   help=f"h/L, in [{timoshenko.MIN_THICKNESS_RATIO:g}, 1) (below, 2N Ritz cannot "
+                        "resolve the first spectrum in double precision) (required)")
     p.add_argument("--modes", type=positive_int("--modes"), required=True, metavar="N",
                    help="number of half-wave numbers n = 1..N, >= 1 (required)")
     p.add_argument("--method", choices=sorted(timoshenko.METHODS), default="substitution",
@@ -108,8 +130,13 @@ def _add_timoshenko(sub):
                    default=timoshenko.DEFAULT_SHEAR_COEFFICIENT, metavar="K",
                    help="shear coefficient kappa > 0 (default 1, which reproduces the paper's "
                         "own Table 1 rows; 5/6 reproduces Ref. [18])")
-    p.add_argument("--poisson", type=finite_float("--poisson"), default=timoshenko.DEFAULT_POISSON,
+    p.add_argument("--poisson", type=finite_float("--poisson", low=-1.0, high=0.5, low_open=True,
+                                             high_open=True),
+                   default=timoshenko.DEFAULT_POISSON,
                    metavar="NU", help="Poisson ratio in (-1, 0.5) (default 0.3)")
+    p.add_argument("--compare", action="store_true",
+                   help="also compute 2N Ritz beside the chosen method (O(N^4): minutes for N "
+                        "in the thousands)")
     p.add_argument("--youngs-modulus", type=_pos("--youngs-modulus"), metavar="PA",
                    help="E in Pa; with --density and --length also prints rad/s (no default)")
     p.add_argument("--density", type=_pos("--density"), metavar="KG_M3",
@@ -136,18 +163,25 @@ _SANDWICH_OPTIONS = (
 def _cmd_sandwich(args):
     beam = sandwich.SandwichBeam(**{name: getattr(args, name)
                                     for name, _, _ in _SANDWICH_OPTIONS})
-    both = {name: fn(args.modes, beam) for name, fn in sandwich.METHODS.items()}
-    res = both[args.method]
+    # substitution is O(N) and always shown; 2N Ritz (O(N^4)) only when chosen or --compare
+    names = [args.method] + [m for m in ("substitution",) if m != args.method]
+    if args.compare and "ritz" not in names:
+        names.append("ritz")
+    results = {name: sandwich.METHODS[name](args.modes, beam) for name in names}
+    res = results[args.method]
     payload = {"frequencies_hz": res.frequencies_hz, "method": args.method,
                "angular_frequencies": res.angular_frequencies,
-               "second_spectrum_hz": res.second_spectrum_hz, "ratios": res.ratios}
+               "second_spectrum_hz": res.second_spectrum_hz, "ratios": res.ratios,
+               "comparison_hz": {name: r.frequencies_hz for name, r in results.items()}}
     if args.method == "substitution":
         payload["rejected_spurious_hz"] = res.rejected_hz
+    shown = [m for m in ("substitution", "ritz") if m in results]
     lines = ["simply supported sandwich beam, first spectrum (Hz)",
-             "   n  substitution        ritz (2N)           lambda = theta/w_x"]
+             "   n  " + "  ".join(f"{('ritz (2N)' if m == 'ritz' else m):18s}" for m in shown)
+             + "  lambda = theta/w_x"]
     for j in range(args.modes):
-        lines.append(f"{j + 1:>4}  {both['substitution'].frequencies_hz[j]:18.12g}  "
-                     f"{both['ritz'].frequencies_hz[j]:18.12g}  {res.ratios[j]:.6g}")
+        lines.append(f"{j + 1:>4}  " + "  ".join(f"{results[m].frequencies_hz[j]:18.12g}"
+                                                for m in shown) + f"  {res.ratios[j]:.6g}")
     if args.method == "substitution":
         lines.append("rejected spurious roots (lambda = 0), Hz: "
                      + ", ".join(f"{w:.6g}" for w in res.rejected_hz))
@@ -158,8 +192,11 @@ def _add_sandwich(sub):
     p = sub.add_parser("sandwich", help="simply supported soft-core sandwich beam (Hz)",
                        description="Simply supported sandwich beam, Section 4: first-spectrum "
                                    "frequencies in Hz by substitution (with the derived ratio "
-                                   "relation) or 2N-term Ritz (Appendix B).  Defaults are the "
-                                   "paper's Table 2; the width cancels.")
+                                   "relation) or 2N-term Ritz (Appendix B); substitution is "
+                                   "always shown beside the chosen method (JSON "
+                                   "'comparison_hz'), Ritz (O(N^4)) only when chosen or with "
+                                   "--compare.  Defaults are the paper's Table 2; the width "
+                                   "cancels.")
     defaults = sandwich.SandwichBeam()
     p.add_argument("--modes", type=positive_int("--modes"), required=True, metavar="N",
                    help="number of half-wave numbers n = 1..N, >= 1 (required)")
@@ -168,6 +205,8 @@ def _add_sandwich(sub):
     for name, option, text in _SANDWICH_OPTIONS:
         p.add_argument(option, dest=name, type=_pos(option), default=getattr(defaults, name),
                        help=f"{text}, > 0 (default {getattr(defaults, name):g})")
+    p.add_argument("--compare", action="store_true",
+                   help="also compute 2N Ritz beside substitution (O(N^4))")
     add_json(p)
     p.set_defaults(func=_cmd_sandwich)
 
@@ -196,8 +235,9 @@ def _add_rotating_mass(sub):
     p.add_argument("--mass", type=_pos("--mass"), required=True, help="m in kg, > 0 (required)")
     p.add_argument("--stiffness", type=_pos("--stiffness"), required=True,
                    help="k of each spring in N/m, > 0 (required)")
-    p.add_argument("--speed", type=finite_float("--speed"), default=0.0,
-                   help="spin speed Omega in rad/s (default 0)")
+    p.add_argument("--speed", type=finite_float("--speed", low=0.0), default=0.0,
+                   help="spin speed Omega >= 0 in rad/s; the spin direction defines +z, use "
+                        "|Omega| (default 0)")
     add_json(p)
     p.set_defaults(func=_cmd_rotating_mass)
 
@@ -241,16 +281,19 @@ def _add_rotor(sub):
                        description="4-DOF rigid rotor: forward and backward whirl frequencies "
                                    "(rad/s, ascending) by substitution (ratios +-i, quartic of "
                                    "Eq. 38) beside the companion-form eigenproblem.")
-    p.add_argument("--speed", type=finite_float("--speed"), default=0.0,
-                   help="spin speed Omega in rad/s (default 0)")
+    p.add_argument("--speed", type=finite_float("--speed", low=0.0), default=0.0,
+                   help="spin speed Omega >= 0 in rad/s; the spin direction defines +z, use "
+                        "|Omega| (default 0)")
     _add_rotor_options(p)
     add_json(p)
     p.set_defaults(func=_cmd_rotor)
 
 
 def _cmd_campbell(args):
-    if args.points < 2:
-        raise ValueError(f"--points must be >= 2, got {args.points}")
+    check_outputs(plot=args.plot)  # before the computation, not after it
+    if any(e <= 0 for e in args.orders):
+        raise InputError(f"--orders must be excitation orders > 0, got "
+                         f"{','.join(f'{e:g}' for e in args.orders)}")
     speeds = np.linspace(0.0, args.max_speed, args.points)
     diagram = rotors.campbell(speeds, orders=tuple(args.orders), **_rotor_params(args))
     crit = [{"order": c.order, "whirl": c.whirl, "mode": c.mode, "speed": c.speed,
@@ -350,7 +393,7 @@ def write_paper_tables(out_dir):
     Returns the two paths.
     """
     if not os.path.isdir(out_dir):
-        raise ValueError(f"--out must be an existing directory, got {out_dir!r}")
+        raise InputError(f"--out must be an existing directory, got {out_dir!r}")
     version = package_version()
     command = f"linear-modes paper-tables --out {out_dir}"
     beam = sandwich.SandwichBeam()
@@ -410,7 +453,7 @@ def build_parser():
 
 
 def main(argv=None):
-    return run(build_parser(), argv)
+    return run(build_parser(), argv, number_options=[(option, 1) for option in NUMBER_OPTIONS])
 
 
 if __name__ == "__main__":

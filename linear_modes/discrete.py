@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
+from orbits.checks import check_finite, check_integer, check_positive
 from orbits.errors import InputError, NumericalFailure
 
 
@@ -59,13 +60,6 @@ class Modes:
     method: str
 
 
-def _positive(name, value):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
-    return value
-
-
 def two_dof(m1, m2, k1, k2):
     """The 2-DOF oscillator of Eq. (3) in closed form by substitution, Eqs. (4)-(6).
 
@@ -88,37 +82,42 @@ def two_dof(m1, m2, k1, k2):
     the frequency follows from ``omega^2 = (k1+k2)/m1 - (k2/m1) lambda`` (for the lower,
     in-phase mode, lambda > 0, through the product of the two omega^2 to avoid cancellation).
     """
-    m1, m2 = _positive("m1", m1), _positive("m2", m2)
-    k1, k2 = _positive("k1", k1), _positive("k2", k2)
-    p = (k1 + k2) / m1 - k2 / m2
-    disc = np.sqrt(p * p + 4.0 * k2 * k2 / (m1 * m2))
+    m1, m2 = check_positive("m1", m1), check_positive("m2", m2)
+    k1, k2 = check_positive("k1", k1), check_positive("k2", k2)
+    # only quotients k/m, never products of two inputs: no overflow or underflow where the
+    # frequencies themselves are representable
+    a, u, v = k1 / m1, k2 / m1, k2 / m2
+    p = (a + u) - v
+    disc = np.hypot(p, 2.0 * np.sqrt(u) * np.sqrt(v))      # sqrt(p^2 + 4 u v)
     # the two roots have opposite signs (product -m1/m2); form each without cancellation
-    lam_plus = (p + disc) / (2.0 * k2 / m1) if p >= 0 else (-2.0 * k2 / m2) / (p - disc)
+    lam_plus = (p + disc) / (2.0 * u) if p >= 0 else (-2.0 * v) / (p - disc)
     lam_minus = -(m1 / m2) / lam_plus
     ratios = np.array([lam_plus, lam_minus])
     # omega^2 = (k1+k2)/m1 - (k2/m1) lambda cancels for the in-phase mode (lambda > 0) of a
     # stiff coupling; take the other mode from it and this one from the product of the roots,
-    # omega_1^2 omega_2^2 = k1 k2 / (m1 m2)
-    upper = (k1 + k2) / m1 - (k2 / m1) * lam_minus
-    omega2 = np.array([k1 * k2 / (m1 * m2 * upper), upper])
+    # omega_1^2 omega_2^2 = (k1/m1) (k2/m2)
+    upper = (a + u) - u * lam_minus
+    omega2 = np.array([(a / upper) * v, upper])
+    if not (np.all(np.isfinite(omega2)) and np.all(omega2 >= np.finfo(float).tiny)
+            and np.all(np.isfinite(ratios)) and np.all(ratios != 0)):
+        raise NumericalFailure("the 2-DOF frequencies or ratios leave the floating-point range "
+                               "for these m1, m2, k1, k2", omega_squared=omega2, ratios=ratios)
     return TwoDofModes(frequencies=np.sqrt(omega2), ratios=ratios)
 
 
 def two_dof_matrices(m1, m2, k1, k2):
     """Mass and stiffness matrices of Eq. (3) (kg, N/m)."""
-    m1, m2 = _positive("m1", m1), _positive("m2", m2)
-    k1, k2 = _positive("k1", k1), _positive("k2", k2)
+    m1, m2 = check_positive("m1", m1), check_positive("m2", m2)
+    k1, k2 = check_positive("k1", k1), check_positive("k2", k2)
     return np.diag([m1, m2]), np.array([[k1 + k2, -k2], [-k2, k2]])
 
 
 def _square(name, a, n=None):
-    a = np.asarray(a, dtype=float)
+    a = check_finite(name, a)
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] < 1:
         raise InputError(f"{name} must be a square matrix, got shape {a.shape}")
     if n is not None and a.shape[0] != n:
         raise InputError(f"{name} must be {n} x {n} like the mass matrix, got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise InputError(f"{name} must be finite")
     return a
 
 
@@ -143,9 +142,7 @@ def _check_system(mass, stiffness, gyroscopic=None, master=0):
         g = _square("gyroscopic", gyroscopic, n)
         if not np.allclose(g, -g.T, rtol=0, atol=1e-12 * max(np.max(np.abs(g)), 1e-300)):
             raise InputError("gyroscopic must be skew-symmetric (G^T = -G)")
-    if not (isinstance(master, (int, np.integer)) and 0 <= master < n):
-        raise InputError(f"master must be an integer in [0, {n - 1}], got {master!r}")
-    return m, k, g, int(master)
+    return m, k, g, check_integer("master", master, low=0, high=n - 1)
 
 
 def _slave_ratios(dyn, master):

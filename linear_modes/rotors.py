@@ -1,7 +1,8 @@
 """Whirl of a point mass in a rotating frame and of a 4-DOF rigid rotor; Campbell diagram
 (Section 5, Eqs. 32-39).
 
-Sign rule: the spin speed ``Omega`` turns positively about z (from x towards y).  A *forward*
+Sign rule: the spin speed ``Omega`` turns positively about z (from x towards y); the spin
+direction defines +z, so ``Omega >= 0`` (pass ``|Omega|``; a negative speed is refused).  A *forward*
 whirl turns in the sense of the spin; written with ``exp(i omega t)`` it is the branch with
 ratio ``y = -i x`` (``Y = -i X``, ``phi_x = +i phi_y`` for the rotor), a *backward* whirl the
 branch ``y = +i x``.  All frequencies are in rad/s, spin speeds in rad/s.
@@ -15,23 +16,18 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from scipy.optimize import brentq
 
+from orbits.checks import check_finite, check_number, check_positive
 from orbits.errors import InputError, NumericalFailure
 
 from .discrete import companion_matrix
 
 
-def _positive(name, value):
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and np.isfinite(value)
-            and value > 0):
-        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
-
-
-def _finite(name, value):
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and np.isfinite(value)):
-        raise InputError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
+def _speed(speed):
+    """The spin speed Omega >= 0: its direction defines +z (pass |Omega|), so that "forward"
+    keeps one meaning, ``y = -i x``."""
+    return check_number("speed", speed, low=0.0)
 
 
 @dataclass(frozen=True)
@@ -69,9 +65,9 @@ def rotating_mass_matrices(mass, stiffness, speed):
     Eq. (32) corrected: the paper omits ``m`` on the Coriolis and centrifugal terms and has
     ``-2 Omega x'`` in the second equation.  Coordinates ``(x, y)``; kg, N s/m, N/m.
     """
-    m = _positive("mass", mass)
-    k = _positive("stiffness", stiffness)
-    w = _finite("speed", speed)
+    m = check_positive("mass", mass)
+    k = check_positive("stiffness", stiffness)
+    w = _speed(speed)
     return (np.diag([m, m]), np.array([[0.0, -2 * m * w], [2 * m * w, 0.0]]),
             np.diag([k - m * w * w, k - m * w * w]))
 
@@ -95,7 +91,7 @@ def rotating_mass(mass, stiffness, speed):
     stiffness : float
         k in N/m (each of the two springs), > 0.
     speed : float
-        Frame spin speed Omega in rad/s (any sign).
+        Frame spin speed Omega >= 0 in rad/s; the spin direction defines +z (use |Omega|).
 
     Returns
     -------
@@ -104,14 +100,13 @@ def rotating_mass(mass, stiffness, speed):
         ``forward`` is negative when ``Omega > sqrt(k/m)``: the orbit that turns forward in the
         inertial frame then turns backward relative to the rotating frame.
     """
-    m = _positive("mass", mass)
-    k = _positive("stiffness", stiffness)
-    w = _finite("speed", speed)
+    m = check_positive("mass", mass)
+    k = check_positive("stiffness", stiffness)
+    w = _speed(speed)
     out = {}
     for name, ratio in (("forward", -1j), ("backward", 1j)):
+        # -m omega^2 -+ 2 m Omega omega + k - m Omega^2: discriminant 4 m k > 0, real roots
         roots = np.roots([-m, -2j * m * w * ratio, k - m * w * w])
-        if np.max(np.abs(roots.imag)) > 1e-9 * np.max(np.abs(roots)):
-            raise NumericalFailure("complex whirl frequency of the rotating mass", roots=roots)
         out[name] = np.array([np.max(roots.real)])
     return Whirl(forward=out["forward"], backward=out["backward"], speed=w,
                  method="substitution")
@@ -125,7 +120,9 @@ def _companion_whirl(mass, gyroscopic, stiffness, pairs, per_branch):
     coincide (at zero spin forward and backward whirl do) span a space in which the eigenvector
     basis is arbitrary; there the basis is turned to circular polarizations by the
     generalized eigenproblem ``F u = mu (F + B) u`` of the forward and backward contents, and
-    the count of ``mu > 1/2`` is the number of forward whirls.
+    the count of ``mu > 1/2`` is the number of forward whirls.  Frequencies are not averaged
+    within a group: each sense gets the eigenvalues of the group restricted to its span, so
+    close but distinct frequencies (near a crossing of two lines) keep their own values.
     """
     n = mass.shape[0]
     vals, vecs = scipy.linalg.eig(companion_matrix(mass, gyroscopic, stiffness))
@@ -149,11 +146,16 @@ def _companion_whirl(mass, gyroscopic, stiffness, pairs, per_branch):
     for idx in groups:
         f_form = fwd[:, idx].conj().T @ fwd[:, idx]
         b_form = bwd[:, idx].conj().T @ bwd[:, idx]
-        mu = scipy.linalg.eigh(f_form, f_form + b_form, eigvals_only=True)
-        count = int(np.sum(mu > 0.5))
-        w = float(np.mean(omega[idx]))
-        fw += [w] * count
-        bw += [w] * (len(idx) - count)
+        mu, coeffs = scipy.linalg.eigh(f_form, f_form + b_form)
+        values = np.diag(omega[idx])
+        for sense, out in ((mu > 0.5, fw), (mu <= 0.5, bw)):
+            if np.any(sense):
+                # the group's frequencies on the span of this sense: the eigenvalues of the
+                # diagonal of frequencies restricted to that span (each value itself when the
+                # senses do not mix, their common value when they are degenerate)
+                basis = coeffs[:, sense]
+                restricted = np.linalg.pinv(basis) @ values @ basis
+                out += list(np.linalg.eigvals(restricted).real)
     return np.sort(fw)[-per_branch:], np.sort(bw)[-per_branch:]
 
 
@@ -164,19 +166,19 @@ def rotating_mass_eigen(mass, stiffness, speed):
     """
     m, g, k = rotating_mass_matrices(mass, stiffness, speed)
     fw, bw = _companion_whirl(m, g, k, pairs=[(0, 1)], per_branch=1)
-    return Whirl(forward=fw, backward=bw, speed=float(speed), method="eigenproblem")
+    return Whirl(forward=fw, backward=bw, speed=_speed(speed), method="eigenproblem")
 
 
 # ---------------------------------------------------------------- 4-DOF rigid rotor
 
 def _rotor_args(speed, mass, jt, jp, d11, d12, d22):
-    w = _finite("speed", speed)
-    m = _positive("mass", mass)
-    jt = _positive("jt", jt)
-    jp = _positive("jp", jp)
-    d11 = _positive("d11", d11)
-    d22 = _positive("d22", d22)
-    d12 = _finite("d12", d12)
+    w = _speed(speed)
+    m = check_positive("mass", mass)
+    jt = check_positive("jt", jt)
+    jp = check_positive("jp", jp)
+    d11 = check_positive("d11", d11)
+    d22 = check_positive("d22", d22)
+    d12 = check_number("d12", d12)
     if d11 * d22 - d12 * d12 <= 0:
         raise InputError(f"the stiffness must be positive definite: d11 d22 - d12^2 > 0, got "
                          f"{d11 * d22 - d12 * d12!r}")
@@ -203,14 +205,47 @@ def rotor_matrices(speed, mass, jt, jp, d11, d12, d22):
     return mm, g, k
 
 
-def _rotor_quartic(sense, speed, m, jt, jp, d11, d12, d22):
-    """Coefficients (highest first) of the reduced equation (38)-(39) in omega, times D12.
+def _reduced_eigenvalues(omega, sense, speed, m, jt, jp, d11, d12, d22):
+    """Larger and smaller eigenvalue of the reduced 2x2 matrix of Eq. (37),
+    ``P(omega) = [[m omega^2 - D11, D12], [D12, J_t omega^2 - sense Omega J_p omega - D22]]``,
+    whose determinant is minus the reduced equation (38)-(39) times D12,
+    ``(m omega^2 - D11)(D22 - J_t omega^2 + sense Omega J_p omega) + D12^2`` (sense = +1
+    forward, ``d_2 = +i``; -1 backward, ``d_2 = -i``)."""
+    a = m * omega * omega - d11
+    d = jt * omega * omega - sense * speed * jp * omega - d22
+    half, radius = 0.5 * (a + d), np.hypot(0.5 * (a - d), d12)
+    det = a * d - d12 * d12
+    # the eigenvalue of smaller magnitude from the product: no cancellation
+    if half >= 0:
+        top = half + radius
+        return top, (det / top if top != 0 else 0.0)
+    bottom = half - radius
+    return det / bottom, bottom
 
-    ``(m omega^2 - D11)(D22 - J_t omega^2 + sense Omega J_p omega) + D12^2 = 0``, sense = +1
-    forward (``d_2 = +i``), -1 backward (``d_2 = -i``).
+
+def _whirl_roots(sense, speed, m, jt, jp, d11, d12, d22):
+    """The two positive roots of the rotor quartic for one whirl sense, ascending.
+
+    ``P(omega)`` is a hyperbolic quadratic pencil (``P(0) = -K`` negative definite, mass
+    positive definite), so for ``omega > 0`` each of its two eigenvalues crosses zero exactly
+    once, upwards: the lower frequency is the zero of the larger eigenvalue, the upper one the
+    zero of the smaller.  Brent's method on each finds them to rounding, also where the two
+    frequencies meet (``D12 = 0`` at the translational/tilt crossing: a double root of the
+    quartic, which polynomial root finders split into a complex pair).
     """
-    g = sense * speed * jp
-    return [-m * jt, m * g, m * d22 + d11 * jt, -d11 * g, d12 * d12 - d11 * d22]
+    args = (sense, speed, m, jt, jp, d11, d12, d22)
+    top = np.sqrt(max(d11 / m, d22 / jt))
+    for _ in range(2100):
+        if _reduced_eigenvalues(top, *args)[1] > 0:
+            break
+        top *= 2.0
+    else:
+        raise NumericalFailure("no upper bound for the whirl frequencies found", sense=sense)
+    if not np.isfinite(top):
+        raise NumericalFailure("the whirl frequencies leave the floating-point range")
+    eps = np.finfo(float).eps
+    return np.array([brentq(lambda w, j=j: _reduced_eigenvalues(w, *args)[j], 0.0, top,
+                            xtol=1e-300, rtol=4 * eps, maxiter=500) for j in (0, 1)])
 
 
 def rotor(speed, mass, jt, jp, d11, d12, d22):
@@ -220,13 +255,14 @@ def rotor(speed, mass, jt, jp, d11, d12, d22):
     two ``d2^2 = -1``, so ``d2 = +-i`` (for ``Omega = 0`` any ratio works and ``+-i`` is kept).
     Then ``phi_y = d3 X`` with ``d3 = (m omega^2 - D11) / D12`` (Eq. 39) turns Eq. (38) into a
     quartic in omega for each sign; its two positive roots are that branch's whirl
-    frequencies.  ``d2 = +i`` (``Y = -i X``) is the forward whirl, stiffened by the gyroscopic
+    frequencies.  They are found as the zero crossings of the eigenvalues of the reduced 2x2
+    system (37) (:func:`_whirl_roots`), which stays accurate where the two roots meet.  ``d2 = +i`` (``Y = -i X``) is the forward whirl, stiffened by the gyroscopic
     moment ``+Omega J_p omega``.
 
     Parameters
     ----------
     speed : float
-        Spin speed Omega in rad/s.
+        Spin speed Omega >= 0 in rad/s; the spin direction defines +z (use |Omega|).
     mass : float
         m in kg, > 0.
     jt, jp : float
@@ -242,7 +278,8 @@ def rotor(speed, mass, jt, jp, d11, d12, d22):
     Raises
     ------
     InputError
-        For non-positive inertias or a stiffness that is not positive definite.
+        For a negative speed, non-positive inertias or a stiffness that is not positive
+        definite.
 
     Notes
     -----
@@ -252,15 +289,8 @@ def rotor(speed, mass, jt, jp, d11, d12, d22):
     omega = 0``.
     """
     w, m, jt, jp, d11, d12, d22 = _rotor_args(speed, mass, jt, jp, d11, d12, d22)
-    out = {}
-    for name, sense in (("forward", 1.0), ("backward", -1.0)):
-        roots = np.roots(_rotor_quartic(sense, w, m, jt, jp, d11, d12, d22))
-        real = roots[np.abs(roots.imag) <= 1e-9 * np.abs(roots)].real
-        positive = np.sort(real[real > 0])
-        if len(positive) != 2:
-            raise NumericalFailure(f"expected two positive {name} whirl frequencies",
-                                   roots=roots)
-        out[name] = positive
+    out = {name: _whirl_roots(sense, w, m, jt, jp, d11, d12, d22)
+           for name, sense in (("forward", 1.0), ("backward", -1.0))}
     return Whirl(forward=out["forward"], backward=out["backward"], speed=w,
                  method="substitution")
 
@@ -271,7 +301,7 @@ def rotor_eigen(speed, mass, jt, jp, d11, d12, d22):
     m, g, k = rotor_matrices(speed, mass, jt, jp, d11, d12, d22)
     # forward: Y = -i X and phi_x = +i phi_y, i.e. the pairs (X, Y) and (phi_x, phi_y)
     fw, bw = _companion_whirl(m, g, k, pairs=[(0, 1), (3, 2)], per_branch=2)
-    return Whirl(forward=fw, backward=bw, speed=float(speed), method="eigenproblem")
+    return Whirl(forward=fw, backward=bw, speed=_speed(speed), method="eigenproblem")
 
 
 # ---------------------------------------------------------------- Campbell diagram
@@ -347,7 +377,7 @@ def critical_speeds(mass, jt, jp, d11, d12, d22, order=1.0):
         Ascending in speed.
     """
     _, m, jt, jp, d11, d12, d22 = _rotor_args(0.0, mass, jt, jp, d11, d12, d22)
-    e = _positive("order", order)
+    e = check_positive("order", order)
     found = []
     for whirl, sense in (("forward", 1.0), ("backward", -1.0)):
         a = jt * e * e - sense * jp * e
@@ -384,12 +414,13 @@ def campbell(speeds, mass, jt, jp, d11, d12, d22, orders=(1.0,)):
     -------
     CampbellDiagram
     """
-    speeds = np.asarray(speeds, dtype=float)
-    if speeds.ndim != 1 or len(speeds) < 2 or not np.all(np.isfinite(speeds)) \
-            or np.any(speeds < 0):
+    speeds = check_finite("speeds", speeds)
+    if speeds.ndim != 1 or len(speeds) < 2 or np.any(speeds < 0):
         raise InputError("speeds must be at least two finite spin speeds >= 0 (rad/s)")
-    if len(orders) < 1:
-        raise InputError("orders must hold at least one excitation order > 0")
+    if isinstance(orders, (str, bytes)) or not hasattr(orders, "__len__") or len(orders) < 1:
+        raise InputError(f"orders must be a sequence of at least one excitation order > 0, "
+                         f"got {orders!r}")
+    orders = [check_positive("orders", e) for e in orders]
     whirls = [rotor(w, mass, jt, jp, d11, d12, d22) for w in speeds]
     top = float(np.max(speeds))
     crit = [c for e in orders for c in critical_speeds(mass, jt, jp, d11, d12, d22, e)

@@ -26,8 +26,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 import numpy.polynomial.polynomial as npoly
 
-from orbits.errors import InputError, NumericalFailure
+from orbits.checks import check_finite, check_integer, check_positive
+from orbits.errors import NumericalFailure
 
+from ._roots import check_modes, genuine_roots
 from .timoshenko import assumed_mode_integrals, refined_eigh, split_spectra
 
 #: The paper's Table 3 (Hz), modes 1..5.
@@ -67,10 +69,7 @@ class SandwichBeam:
 
     def __post_init__(self):
         for f in fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, (int, float, np.floating, np.integer))
-                    and np.isfinite(value) and value > 0):
-                raise InputError(f"{f.name} must be a finite number > 0, got {value!r}")
+            object.__setattr__(self, f.name, check_positive(f.name, getattr(self, f.name)))
 
     @property
     def mass_per_area(self):
@@ -107,20 +106,59 @@ class SandwichFrequencies:
     method: str
 
 
-def _check_modes(modes):
-    if not (isinstance(modes, (int, np.integer)) and modes >= 1):
-        raise InputError(f"modes must be an integer >= 1, got {modes!r}")
-    return int(modes)
+def _coefficients(beam):
+    """Section constants (per unit width) that multiply the assumed-mode integrals, SI.
+
+    Mass: ``a1`` (eta' eta'), ``m`` (eta eta), ``a2`` (eta' chi), ``a3`` (chi chi); stiffness:
+    ``b1`` (eta'' eta''), ``b2`` (eta'' chi'), ``b3`` (chi' chi') and ``gh = G_xz h_c`` (the core
+    shear, on eta' eta', eta' chi and chi chi).
+    """
+    e, g = beam.youngs_modulus, beam.core_shear_modulus
+    rf, rc = beam.face_density, beam.core_density
+    hf, hc = beam.face_thickness, beam.core_thickness
+    return {"a1": (2 / 3) * rf * hf ** 3, "m": beam.mass_per_area,
+            "a2": 0.5 * rf * hc * hf ** 2, "a3": 0.5 * rf * hf * hc ** 2 + rc * hc ** 3 / 12,
+            "b1": (2 / 3) * e * hf ** 3, "b2": 0.5 * e * hf ** 2 * hc,
+            "b3": 0.5 * e * hf * hc ** 2, "gh": g * hc}
 
 
-def _polish(poly, t, steps=50):
-    dpoly = poly.deriv()
-    for _ in range(steps):
-        d = poly(t) / dpoly(t)
-        t -= d
-        if abs(d) <= 4 * np.finfo(float).eps * abs(t):
-            break
-    return t
+#: The terms of the per-n 2x2 problem (k = n pi / L), with the parameters they are made of.
+_TERMS = (
+    ("a1", 2, "face_density, face_thickness, length"), ("m", 0, "densities and thicknesses"),
+    ("a2", 1, "face_density, face_thickness, core_thickness, length"),
+    ("a3", 0, "densities and thicknesses"),
+    ("b1", 4, "youngs_modulus, face_thickness, length"),
+    ("b2", 3, "youngs_modulus, face_thickness, core_thickness, length"),
+    ("b3", 2, "youngs_modulus, face_thickness, core_thickness, length"),
+    ("gh", 2, "core_shear_modulus, core_thickness, length"),
+    ("gh", 0, "core_shear_modulus, core_thickness"),
+)
+
+
+def _check_scales(beam, n_modes):
+    """Refuse beams whose mass and stiffness terms leave double precision (overflow, or
+    underflow below the smallest normal number) for some n = 1..N, naming the parameters."""
+    coef = _coefficients(beam)
+    tiny = np.finfo(float).tiny
+    with np.errstate(over="ignore", under="ignore"):
+        for n in sorted({1, n_modes}):
+            k = np.float64(n) * np.pi / np.float64(beam.length)
+            for key, power, names in _TERMS:
+                value = np.float64(coef[key]) * k ** power
+                if not (np.isfinite(value) and value >= tiny and np.isfinite(k ** 4)
+                        and k >= tiny):
+                    raise NumericalFailure(
+                        f"the sandwich beam's terms leave the double-precision range for n = {n}"
+                        f" ({key} k^{power} = {value:g}, k = n pi/L = {k:g}): the scales of "
+                        f"{names} are too extreme", n=n)
+
+
+def _finite_result(values, what, n_modes):
+    values = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(values) & (values > 0)):
+        raise NumericalFailure(f"the sandwich {what} left the double-precision range (N = "
+                               f"{n_modes}): the scales of the beam's parameters are too extreme")
+    return values
 
 
 def core_rotation_ratio(beam, n, angular_frequency):
@@ -151,14 +189,17 @@ def core_rotation_ratio(beam, n, angular_frequency):
     float or ndarray
         lambda (dimensionless).
     """
+    if not isinstance(beam, SandwichBeam):
+        raise TypeError(f"beam must be a SandwichBeam, got {type(beam).__name__}")
+    n = check_integer("n", n, low=1)
+    omega = check_finite("angular_frequency", angular_frequency)
     num, den = _ratio_polynomials(beam, n)
-    s = np.asarray(angular_frequency, dtype=float) ** 2
-    return num(s) / den(s)
+    return num(omega ** 2) / den(omega ** 2)
 
 
 def _ratio_polynomials(beam, n):
     """Numerator and denominator of lambda(s), s = omega^2, as polynomials in s."""
-    k2 = (n * np.pi / beam.length) ** 2
+    k2 = (np.float64(n) * np.pi / beam.length) ** 2
     hf, hc = beam.face_thickness, beam.core_thickness
     ghk = beam.core_shear_modulus * hc * k2
     p = npoly.Polynomial([beam.youngs_modulus * k2, -beam.face_density])  # E k^2 - rho_f s
@@ -196,16 +237,17 @@ def substitution(modes, beam=None):
     -------
     SandwichFrequencies
     """
-    n_modes = _check_modes(modes)
-    beam = SandwichBeam() if beam is None else beam
+    n_modes, beam = _arguments(modes, beam)
     hf, hc = beam.face_thickness, beam.core_thickness
     m = beam.mass_per_area
+    coef = _coefficients(beam)
     first, second, ratios, rejected = [], [], [], []
     for n in range(1, n_modes + 1):
-        k2 = (n * np.pi / beam.length) ** 2
+        k2 = (np.float64(n) * np.pi / beam.length) ** 2
         num, den = _ratio_polynomials(beam, n)
-        # scaled unknown t = s / s_ref, s_ref the core-shear estimate G h_c k^2 / m
-        s_ref = beam.core_shear_modulus * hc * k2 / m
+        # scaled unknown t = s / s_ref with s_ref = K11 / M11, the frequency of w alone (the
+        # spurious root, so t_sp = 1): it stays in range for a vanishing core shear modulus
+        s_ref = (coef["b1"] * k2 + coef["gh"]) * k2 / (coef["a1"] * k2 + m)
         scale = npoly.Polynomial([0.0, s_ref])
         num, den = num(scale), den(scale)
         s = scale
@@ -215,30 +257,29 @@ def substitution(modes, beam=None):
         inertia = beam.face_density * d_lam + beam.core_density * hc ** 3 / 12.0 * num ** 2
         cubic = (-m * s * den ** 2 - inertia * s * k2 + beam.youngs_modulus * d_lam * k2 * k2
                  + beam.core_shear_modulus * hc * (den - num) ** 2 * k2)
-        # the spurious root is the zero of the (linear) numerator of lambda; divide it out and
-        # check that it was a root
+        # the spurious root is the zero of the (linear) numerator of lambda: divided out,
+        # checked to be a root, then rejected
         t_sp = -num.coef[0] / num.coef[1]
-        quadratic, remainder = divmod(cubic, npoly.Polynomial([-t_sp, 1.0]))
-        if abs(remainder.coef[0]) > 1e-9 * np.max(np.abs(cubic.coef)) * max(1.0, abs(t_sp)) ** 3:
-            raise NumericalFailure("lambda = 0 is not a root of the substitution cubic", n=n,
-                                   remainder=remainder.coef[0])
-        roots = []
-        for root in quadratic.roots():
-            if abs(root.imag) > 1e-8 * abs(root):
-                raise NumericalFailure("complex root of the sandwich substitution equation",
-                                       n=n, root=root)
-            # finish on the cubic itself: the deflated quadratic carries rounding of the division
-            roots.append(_polish(cubic, _polish(quadratic, root.real)))
-        genuine = np.sort(roots)
+        genuine = genuine_roots(cubic, t_sp, "lambda = 0", n)
         first.append(genuine[0] * s_ref)
         second.append(genuine[1] * s_ref)
         ratios.append(num(genuine[0]) / den(genuine[0]))
         rejected.append(t_sp * s_ref)
-    omega = np.sqrt(first)
+    omega = np.sqrt(_finite_result(first, "first spectrum", n_modes))
     return SandwichFrequencies(
         frequencies_hz=omega / (2 * np.pi), angular_frequencies=omega,
-        second_spectrum_hz=np.sqrt(second) / (2 * np.pi), ratios=np.array(ratios),
-        rejected_hz=np.sqrt(rejected) / (2 * np.pi), method="substitution")
+        second_spectrum_hz=np.sqrt(_finite_result(second, "second spectrum", n_modes)) / (2 * np.pi),
+        ratios=np.array(ratios), rejected_hz=np.sqrt(rejected) / (2 * np.pi),
+        method="substitution")
+
+
+def _arguments(modes, beam):
+    n_modes = check_modes(modes)
+    beam = SandwichBeam() if beam is None else beam
+    if not isinstance(beam, SandwichBeam):
+        raise TypeError(f"beam must be a SandwichBeam, got {type(beam).__name__}")
+    _check_scales(beam, n_modes)
+    return n_modes, beam
 
 
 def ritz_matrices(modes, beam=None):
@@ -257,18 +298,15 @@ def ritz_matrices(modes, beam=None):
 
     Units: kg/m^2 and N/m^2 times powers of m (SI).
     """
-    n_modes = _check_modes(modes)
-    beam = SandwichBeam() if beam is None else beam
-    e, g = beam.youngs_modulus, beam.core_shear_modulus
-    rf, rc = beam.face_density, beam.core_density
-    hf, hc = beam.face_thickness, beam.core_thickness
+    n_modes, beam = _arguments(modes, beam)
+    c = _coefficients(beam)
     q = assumed_mode_integrals(n_modes, beam.length)
-    m11 = (2 / 3) * rf * hf ** 3 * q["e1e1"] + beam.mass_per_area * q["ee"]
-    m12 = 0.5 * rf * hc * hf ** 2 * q["e1c"]
-    m22 = (0.5 * rf * hf * hc ** 2 + rc * hc ** 3 / 12) * q["cc"]
-    k11 = (2 / 3) * e * hf ** 3 * q["e2e2"] + g * hc * q["e1e1"]
-    k12 = 0.5 * e * hf ** 2 * hc * q["e2c1"] - g * hc * q["e1c"]
-    k22 = 0.5 * e * hf * hc ** 2 * q["c1c1"] + g * hc * q["cc"]
+    m11 = c["a1"] * q["e1e1"] + c["m"] * q["ee"]
+    m12 = c["a2"] * q["e1c"]
+    m22 = c["a3"] * q["cc"]
+    k11 = c["b1"] * q["e2e2"] + c["gh"] * q["e1e1"]
+    k12 = c["b2"] * q["e2c1"] - c["gh"] * q["e1c"]
+    k22 = c["b3"] * q["c1c1"] + c["gh"] * q["cc"]
     return np.block([[m11, m12], [m12.T, m22]]), np.block([[k11, k12], [k12.T, k22]])
 
 
@@ -281,16 +319,16 @@ def ritz(modes, beam=None):
 
     Parameters and returns as in :func:`substitution` (``rejected_hz`` empty).
     """
-    n_modes = _check_modes(modes)
-    beam = SandwichBeam() if beam is None else beam
+    n_modes, beam = _arguments(modes, beam)
     mass, stiffness = ritz_matrices(n_modes, beam)
     s, vecs = refined_eigh(stiffness, mass)
     k = np.arange(1, n_modes + 1) * np.pi / beam.length
     first, second, ratio = split_spectra(s, vecs, k)
-    omega = np.sqrt(first)
+    omega = np.sqrt(_finite_result(first, "first spectrum", n_modes))
     return SandwichFrequencies(
         frequencies_hz=omega / (2 * np.pi), angular_frequencies=omega,
-        second_spectrum_hz=np.sqrt(second) / (2 * np.pi), ratios=ratio,
+        second_spectrum_hz=np.sqrt(_finite_result(second, "second spectrum", n_modes))
+        / (2 * np.pi), ratios=ratio,
         rejected_hz=np.empty(0), method="ritz")
 
 

@@ -24,7 +24,10 @@ import numpy as np
 import numpy.polynomial.polynomial as npoly
 import scipy.linalg
 
+from orbits.checks import check_finite, check_number, check_positive
 from orbits.errors import InputError, NumericalFailure
+
+from ._roots import check_modes, genuine_roots
 
 DEFAULT_SHEAR_COEFFICIENT = 1.0
 DEFAULT_POISSON = 0.3
@@ -79,31 +82,25 @@ class TimoshenkoFrequencies:
     poisson: float
 
 
+#: Smallest thickness ratio h/L accepted.  Below it the 2N Ritz pencil spans more decades than
+#: double precision resolves (the second spectrum grows like (L/h)^4): at h/L = 1e-8 the
+#: eigenvalues can no longer be sorted into the two spectra, while down to 1e-7 all three methods
+#: agree to rounding (checked up to N = 300).
+MIN_THICKNESS_RATIO = 1e-6
+
+
 def _check(thickness_ratio, modes, shear_coefficient, poisson):
-    h = float(thickness_ratio)
-    if not (np.isfinite(h) and 0.0 < h < 1.0):
-        raise InputError(f"thickness_ratio h/L must be in (0, 1), got {thickness_ratio!r}")
-    if not (isinstance(modes, (int, np.integer)) and modes >= 1):
-        raise InputError(f"modes must be an integer >= 1, got {modes!r}")
-    kappa = float(shear_coefficient)
-    if not (np.isfinite(kappa) and kappa > 0.0):
-        raise InputError(f"shear_coefficient must be > 0, got {shear_coefficient!r}")
-    nu = float(poisson)
-    if not (np.isfinite(nu) and -1.0 < nu < 0.5):
-        raise InputError(f"poisson must be in (-1, 0.5), got {poisson!r}")
+    h = check_number("thickness_ratio", thickness_ratio, low=MIN_THICKNESS_RATIO, high=1.0,
+                     high_open=True)
+    n_modes = check_modes(modes)
+    kappa = check_positive("shear_coefficient", shear_coefficient)
+    nu = check_number("poisson", poisson, low=-1.0, high=0.5, low_open=True, high_open=True)
     r2 = h * h / 12.0
     e = 2.0 * (1.0 + nu) / kappa
-    return h, int(modes), kappa, nu, r2, e
-
-
-def _newton_polish(poly, t, steps=50):
-    dpoly = poly.deriv()
-    for _ in range(steps):
-        d = poly(t) / dpoly(t)
-        t = t - d
-        if abs(d) <= 4 * np.finfo(float).eps * abs(t):
-            break
-    return t
+    if not np.isfinite(e):
+        raise InputError(f"shear_coefficient is too small: E/(kappa G) = 2 (1 + nu)/kappa "
+                         f"overflows, got {shear_coefficient!r}")
+    return h, n_modes, kappa, nu, r2, e
 
 
 def substitution(thickness_ratio, modes, shear_coefficient=DEFAULT_SHEAR_COEFFICIENT,
@@ -137,7 +134,8 @@ def substitution(thickness_ratio, modes, shear_coefficient=DEFAULT_SHEAR_COEFFIC
     Parameters
     ----------
     thickness_ratio : float
-        h / L, in (0, 1).
+        h / L, in [1e-6, 1) (``MIN_THICKNESS_RATIO``: below it the 2N Ritz route cannot resolve
+        the first spectrum in double precision).
     modes : int
         Number N of half-wave numbers n = 1..N (>= 1).
     shear_coefficient : float, optional
@@ -160,21 +158,9 @@ def substitution(thickness_ratio, modes, shear_coefficient=DEFAULT_SHEAR_COEFFIC
         lam = -c * s
         cubic = (-s - r2 * b2 * s * (1 + lam) ** 2 + b4 * (1 + lam) ** 2
                  + lam ** 2 * b2 / (r2 * e))
-        # lambda = -1 at t = 1 / (c b4): divide that factor out and check it was a root
+        # lambda = -1 at t = 1 / (c b4): divided out, checked to be a root, then rejected
         t_sp = 1.0 / (c * b4)
-        quadratic, remainder = divmod(cubic, npoly.Polynomial([-t_sp, 1.0]))
-        if abs(remainder.coef[0]) > 1e-9 * np.max(np.abs(cubic.coef)) * max(1.0, t_sp) ** 3:
-            raise NumericalFailure("lambda = -1 is not a root of the substitution cubic", n=n,
-                                   remainder=remainder.coef[0])
-        roots = []
-        for root in quadratic.roots():
-            if abs(root.imag) > 1e-8 * abs(root):
-                raise NumericalFailure("complex root of the substitution equation", n=n,
-                                       root=root)
-            # the deflated quadratic carries the rounding of the large spurious root: finish on
-            # the cubic itself
-            roots.append(_newton_polish(cubic, _newton_polish(quadratic, root.real)))
-        genuine = b4 * np.sort(roots)
+        genuine = b4 * genuine_roots(cubic, t_sp, "lambda = -1", n)
         first.append(genuine[0])
         second.append(genuine[1])
         ratios.append(-c * genuine[0])
@@ -295,21 +281,60 @@ def split_spectra(eigenvalues, vectors, wavenumbers):
     return first, second, ratio
 
 
-def refined_eigh(stiffness, mass):
-    """``scipy.linalg.eigh(K, M)`` followed by one inverse-iteration step and a Rayleigh quotient
-    per eigenpair.
+def refined_eigh(stiffness, mass, max_steps=30):
+    """Eigenpairs of ``K x = s M x`` (symmetric, M and K positive definite), each refined by
+    inverse iteration to convergence.
 
-    Thin beams and sandwich beams give pencils whose eigenvalues span many decades; eigh alone
-    then loses relative accuracy on the lowest ones (1e-10 at h/L = 0.01, 1e-5 at 0.001), the
-    refinement restores it to rounding.
+    Thin beams and sandwich beams give pencils whose eigenvalues span many decades (the second
+    spectrum of a Timoshenko beam grows like (L/h)^4); ``eigh(K, M)`` then has absolute error
+    ``eps * s_max`` and loses the lowest eigenvalues (0.2 relative at h/L = 1e-5).  The starting
+    pairs are therefore taken from ``eigh(K, M)`` above ``tau = sqrt(s_min s_max)`` and from the
+    inverse pencil ``eigh(M, K)`` (accurate for its largest ``1/s``) below; each is then refined
+    by inverse iteration (shift fixed at the starting value, so it cannot wander to another
+    eigenvalue; the estimate ``shift + 1 / (x^T M y)`` needs no product with K, whose
+    cancellation would cost ``s_max / s`` in relative accuracy) until the estimate stops
+    changing (relative change <= 4 eps, or no longer decreasing: the rounding floor).
+
+    Raises
+    ------
+    NumericalFailure
+        When the two starting sets do not account for every eigenvalue (the spread exceeds
+        double precision) or a refinement does not settle.
     """
-    s, vecs = scipy.linalg.eigh(stiffness, mass)
+    eps = np.finfo(float).eps
+    s_hi, v_hi = scipy.linalg.eigh(stiffness, mass)
+    mu, v_lo = scipy.linalg.eigh(mass, stiffness)
+    if not (mu[-1] > 0 and s_hi[-1] > 0):
+        raise NumericalFailure("the Ritz pencil is not positive definite in double precision")
+    tau = np.sqrt(s_hi[-1] / mu[-1])
+    from_hi, from_lo = s_hi >= tau, mu > 1.0 / tau
+    if from_hi.sum() + from_lo.sum() != len(s_hi):
+        raise NumericalFailure("the eigenvalues of the Ritz pencil span more decades than double "
+                               "precision resolves", smallest=1.0 / mu[-1], largest=s_hi[-1])
+    s = np.concatenate([1.0 / mu[from_lo], s_hi[from_hi]])
+    vecs = np.column_stack([v_lo[:, from_lo], v_hi[:, from_hi]])
     for i in range(len(s)):
-        y = np.linalg.solve(stiffness - s[i] * mass, mass @ vecs[:, i])
-        y /= np.sqrt(y @ mass @ y)
-        vecs[:, i] = y
-        s[i] = (y @ stiffness @ y) / (y @ mass @ y)
-    return s, vecs
+        shift, x, previous = s[i], vecs[:, i], np.inf
+        # fixed shift: converges to the eigenvalue nearest the starting one, never to another
+        solve = scipy.linalg.lu_factor(stiffness - shift * mass, check_finite=False)
+        x = x / np.sqrt(x @ mass @ x)
+        for step in range(max_steps):
+            mx = mass @ x
+            y = scipy.linalg.lu_solve(solve, mx, check_finite=False)
+            # y ~ x / (s - shift): the eigenvalue from M products only (a Rayleigh quotient
+            # y K y would lose s_max / s digits to cancellation in a widely spread pencil)
+            estimate = shift + 1.0 / (mx @ y)
+            change, s[i] = abs(estimate - s[i]), estimate
+            x = y / np.sqrt(y @ mass @ y)
+            if change <= 4 * eps * abs(estimate) or (step > 0 and change >= previous):
+                break
+            previous = change
+        if change > 1e-10 * abs(s[i]):
+            raise NumericalFailure("inverse iteration on a Ritz eigenpair did not settle",
+                                   eigenvalue=s[i], change=change)
+        vecs[:, i] = x
+    order = np.argsort(s)
+    return s[order], vecs[:, order]
 
 
 def ritz(thickness_ratio, modes, shear_coefficient=DEFAULT_SHEAR_COEFFICIENT,
@@ -356,9 +381,14 @@ def angular_frequencies(frequency_parameters, youngs_modulus, density, thickness
     ndarray
         omega in rad/s.
     """
-    for name, value in (("youngs_modulus", youngs_modulus), ("density", density),
-                        ("thickness", thickness), ("length", length)):
-        if not (np.isfinite(value) and value > 0):
-            raise InputError(f"{name} must be > 0, got {value!r}")
-    omega_big = np.asarray(frequency_parameters, dtype=float)
-    return omega_big ** 2 * thickness / length ** 2 * np.sqrt(youngs_modulus / (12.0 * density))
+    e_mod = check_positive("youngs_modulus", youngs_modulus)
+    rho = check_positive("density", density)
+    h = check_positive("thickness", thickness)
+    length = check_positive("length", length)
+    omega_big = check_finite("frequency_parameters", frequency_parameters)
+    # (h / L) / L and sqrt(E / rho) separately: no intermediate overflow for extreme units
+    omega = omega_big ** 2 * ((h / length) / length) * np.sqrt(e_mod / (12.0 * rho))
+    if not np.all(np.isfinite(omega)):
+        raise NumericalFailure("omega in rad/s leaves the floating-point range for these "
+                               "youngs_modulus, density, thickness and length")
+    return omega

@@ -14,6 +14,7 @@ import sys
 import numpy as np
 
 from . import cr3bp
+from .checks import check_number
 from .errors import InputError, NumericalFailure
 
 DEFAULT_SYSTEM = "earth-moon"
@@ -39,7 +40,11 @@ def gather_numbers(argv, option, count):
     while i < len(argv):
         tok = argv[i]
         if tok == option:
-            vals = argv[i + 1:i + 1 + count]
+            vals = []
+            for val in argv[i + 1:i + 1 + count]:
+                if val.startswith("--"):  # the next option: too few numbers, say so below
+                    break
+                vals.append(val)
             out.append(f"{option}={','.join(vals)}")
             i += 1 + len(vals)
         else:
@@ -69,22 +74,19 @@ def number_list(name, count=None, kind=float):
     return parse
 
 
-def finite_float(name, low=None, high=None, low_open=False):
-    """argparse type for one finite float with optional bounds."""
+def finite_float(name, low=None, high=None, low_open=False, high_open=False):
+    """argparse type for one finite float with optional bounds (rules of
+    :func:`orbits.checks.check_number`, message naming the option)."""
 
     def parse(text):
         try:
             val = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
-        if not math.isfinite(val):
-            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
-        if low is not None and (val < low or (low_open and val == low)):
-            bound = f"> {low}" if low_open else f">= {low}"
-            raise argparse.ArgumentTypeError(f"{name} must be {bound}, got {text!r}")
-        if high is not None and val > high:
-            raise argparse.ArgumentTypeError(f"{name} must be <= {high}, got {text!r}")
-        return val
+        try:
+            return check_number(name, val, low, high, low_open, high_open)
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
 
     return parse
 
@@ -184,7 +186,7 @@ def check_outputs(csv=None, plot=None):
 
     Raises
     ------
-    ValueError
+    InputError
         Naming the option, when the directory of a path does not exist, or when a plot is
         asked for without matplotlib.
     """

@@ -27,7 +27,29 @@ def test_two_dof_matches_characteristic_equation(m1, m2, k1, k2):
     assert modes.ratios[0] > 0 > modes.ratios[1]
 
 
+@pytest.mark.parametrize("scale", [1e300, 1e-200, 1e-300])
+def test_two_dof_extreme_scales(scale):
+    # omega scales as sqrt(k/m) and lambda not at all: the same system in other units
+    base = discrete.two_dof(1.0, 2.0, 3.0, 4.0)
+    w2 = np.sort(np.roots([2.0, -18.0, 12.0]))          # det(K - w^2 M), m = (1, 2), k = (3, 4)
+    np.testing.assert_allclose(base.frequencies, np.sqrt(w2), rtol=1e-14)
+    same = discrete.two_dof(1.0 * scale, 2.0 * scale, 3.0 * scale, 4.0 * scale)
+    np.testing.assert_allclose(same.frequencies, np.sqrt(w2), rtol=1e-14)
+    np.testing.assert_allclose(same.ratios, base.ratios, rtol=1e-14)
+    stiff = discrete.two_dof(1.0, 2.0, 3.0 * scale, 4.0 * scale)
+    np.testing.assert_allclose(stiff.frequencies, np.sqrt(w2) * np.sqrt(scale), rtol=1e-14)
+    np.testing.assert_allclose(stiff.ratios, base.ratios, rtol=1e-14)
+
+
+def test_two_dof_out_of_range_is_numerical_failure():
+    with pytest.raises(NumericalFailure, match="range"):
+        discrete.two_dof(1e-300, 1e-300, 1e300, 1e300)       # omega^2 = 1e600
+
+
 def test_two_dof_rejects_nonpositive():
+    for bad in ("2", True, np.nan):
+        with pytest.raises(InputError, match="m1"):
+            discrete.two_dof(bad, 1.0, 1.0, 1.0)
     with pytest.raises(InputError, match="m2"):
         discrete.two_dof(1.0, 0.0, 1.0, 1.0)
     with pytest.raises(InputError, match="k1"):
@@ -65,6 +87,10 @@ def test_bad_matrices():
         discrete.substitution_modes(np.eye(2), np.eye(3))
     with pytest.raises(InputError, match="master"):
         discrete.substitution_modes(np.eye(2), np.eye(2), master=2)
+    with pytest.raises(InputError, match="master"):
+        discrete.substitution_modes(np.eye(2), np.eye(2), master=True)
+    with pytest.raises(InputError, match="mass"):
+        discrete.substitution_modes([["a", 1], [1, 1]], np.eye(2))
     with pytest.raises(InputError, match="skew"):
         discrete.gyroscopic_substitution_modes(np.eye(2), np.eye(2), np.eye(2))
 

@@ -1,6 +1,7 @@
 """Rotating point mass and 4-DOF rotor: substitution against closed forms and the companion
 eigenproblem; Campbell diagram and critical speeds."""
 
+import mpmath
 import numpy as np
 import pytest
 
@@ -11,7 +12,7 @@ ROTOR = dict(mass=10.0, jt=0.8, jp=0.3, d11=1e5, d12=2e3, d22=5e3)     # long ro
 DISC = dict(mass=10.0, jt=0.5, jp=0.8, d11=1e5, d12=-3e3, d22=5e3)     # disc-like, Jp > Jt
 
 
-@pytest.mark.parametrize("speed", [0.0, 0.5, 1.999, 2.0, 3.0, -1.25, 40.0])
+@pytest.mark.parametrize("speed", [0.0, 0.5, 1.999, 2.0, 3.0, 40.0])
 def test_rotating_mass_closed_form(speed):
     m, k = 2.0, 8.0
     for res in (rotors.rotating_mass(m, k, speed), rotors.rotating_mass_eigen(m, k, speed)):
@@ -29,14 +30,105 @@ def test_rotating_mass_matrices_are_eq32_corrected():
 
 
 @pytest.mark.parametrize("params", [ROTOR, DISC])
-@pytest.mark.parametrize("speed", [0.0, 30.0, 100.0, 1000.0, -50.0])
+@pytest.mark.parametrize("speed", [0.0, 30.0, 100.0, 1000.0])
 def test_rotor_substitution_equals_eigenproblem(params, speed):
     sub = rotors.rotor(speed, **params)
     eig = rotors.rotor_eigen(speed, **params)
     np.testing.assert_allclose(sub.forward, eig.forward, rtol=1e-12)
     np.testing.assert_allclose(sub.backward, eig.backward, rtol=1e-12)
-    if speed == 0:
-        np.testing.assert_allclose(sub.forward, sub.backward, rtol=1e-14)
+
+
+def hand_companion_whirl(speed, mass, jt, jp, d11, d12, d22):
+    """Eq. (34), corrected, written out here, in coordinates (X, Y, phi_y, phi_x):
+
+        m X''  + D11 X + D12 phi_y = 0               (force on the disc, tilt phi_y couples X)
+        m Y''  + D11 Y - D12 phi_x = 0               (phi_x tilts the other way: -D12)
+        J_t phi_y'' - Omega J_p phi_x' + D12 X + D22 phi_y = 0
+        J_t phi_x'' + Omega J_p phi_y' - D12 Y + D22 phi_x = 0
+
+    (the paper prints J_p alone on the gyroscopic terms; the moment is Omega J_p times the
+    tilt rate).  First-order form z' = A z, z = (q, q'); eigenvalues i omega, an eigenvector
+    is forward when |X + i Y| > |X - i Y| (Y = -i X).  Only for speeds where the eigenvalues
+    are distinct."""
+    minv = np.diag([1 / mass, 1 / mass, 1 / jt, 1 / jt])
+    stiff = np.array([[d11, 0, d12, 0], [0, d11, 0, -d12], [d12, 0, d22, 0],
+                      [0, -d12, 0, d22]], dtype=float)
+    gyro = np.zeros((4, 4))
+    gyro[2, 3], gyro[3, 2] = -speed * jp, speed * jp
+    a = np.block([[np.zeros((4, 4)), np.eye(4)], [-minv @ stiff, -minv @ gyro]])
+    vals, vecs = np.linalg.eig(a)
+    up = vals.imag > 0
+    vals, vecs = vals.imag[up], vecs[:, up]
+    fwd = np.abs(vecs[0] + 1j * vecs[1]) > np.abs(vecs[0] - 1j * vecs[1])
+    return np.sort(vals[fwd]), np.sort(vals[~fwd])
+
+
+@pytest.mark.parametrize("params", [ROTOR, DISC])
+@pytest.mark.parametrize("speed", [0.5, 30.0, 100.0, 1000.0])
+def test_rotor_against_hand_written_eq34(params, speed):
+    fw, bw = hand_companion_whirl(speed, **params)
+    assert len(fw) == 2 and len(bw) == 2
+    for res in (rotors.rotor(speed, **params), rotors.rotor_eigen(speed, **params)):
+        np.testing.assert_allclose(res.forward, fw, rtol=1e-12)
+        np.testing.assert_allclose(res.backward, bw, rtol=1e-12)
+
+
+def quartic_roots(sense, speed, mass, jt, jp, d11, d12, d22):
+    """Positive roots of (m w^2 - D11)(D22 - J_t w^2 + sense Omega J_p w) + D12^2 = 0 in
+    50-digit arithmetic, expanded here from Eq. (38)."""
+    mpmath.mp.dps = 50
+    m, jt, jp, d11, d12, d22, om = (mpmath.mpf(v) for v in (mass, jt, jp, d11, d12, d22, speed))
+    g = sense * om * jp
+    coeffs = [-m * jt, m * g, m * d22 + d11 * jt, -d11 * g, d12 * d12 - d11 * d22]
+    roots = mpmath.polyroots(coeffs, maxsteps=200, extraprec=200)
+    return np.sort([float(mpmath.re(r)) for r in roots if mpmath.re(r) > 0])
+
+
+# with D12 = 0 the translational line sqrt(D11/m) = 100 rad/s meets the forward tilt line
+# J_t w^2 - Omega J_p w - D22 = 0 at 0.8e4 - 30 Omega - 5e3 = 0, i.e. at Omega = 100 rad/s
+CROSSING = dict(mass=10.0, jt=0.8, jp=0.3, d11=1e5, d22=5e3)
+
+
+@pytest.mark.parametrize("speed", [100.0, 100.0 * (1 + 1e-9), 100.0 * (1 - 1e-9), 100.000005,
+                                   99.9, 200.00001])
+def test_rotor_at_translational_tilt_crossing_closed_form(speed):
+    jt, jp, d22 = CROSSING["jt"], CROSSING["jp"], CROSSING["d22"]
+    root = np.sqrt((speed * jp) ** 2 + 4 * jt * d22)
+    tilt_fw = (speed * jp + root) / (2 * jt)
+    tilt_bw = 2 * d22 / (speed * jp + root)      # (-Omega J_p + root) / (2 J_t), no cancellation
+    trans = np.sqrt(CROSSING["d11"] / CROSSING["mass"])
+    for res in (rotors.rotor(speed, d12=0.0, **CROSSING),
+                rotors.rotor_eigen(speed, d12=0.0, **CROSSING)):
+        np.testing.assert_allclose(res.forward, np.sort([trans, tilt_fw]), rtol=1e-14)
+        np.testing.assert_allclose(res.backward, np.sort([trans, tilt_bw]), rtol=1e-14)
+
+
+@pytest.mark.parametrize("d12", [1e-8, 1e-3, 1.0])
+@pytest.mark.parametrize("speed", [100.0, 100.000005])
+def test_rotor_near_crossing_weak_coupling(d12, speed):
+    # the double root splits by about D12 / sqrt(p1' p2'): a near-double root of the quartic
+    for res in (rotors.rotor(speed, d12=d12, **CROSSING),
+                rotors.rotor_eigen(speed, d12=d12, **CROSSING)):
+        np.testing.assert_allclose(res.forward, quartic_roots(1, speed, d12=d12, **CROSSING),
+                                   rtol=1e-13)
+        np.testing.assert_allclose(res.backward, quartic_roots(-1, speed, d12=d12, **CROSSING),
+                                   rtol=1e-13)
+
+
+@pytest.mark.parametrize("speed", [1e-9, 1e-6, 1e-3])
+def test_rotor_eigen_near_forward_backward_crossing(speed):
+    # at small spin the forward and backward lines are within 1e-8 of each other: the
+    # eigenproblem must keep them apart, not average them
+    for params in (ROTOR, DISC):
+        eig = rotors.rotor_eigen(speed, **params)
+        np.testing.assert_allclose(eig.forward, quartic_roots(1, speed, **params), rtol=1e-13)
+        np.testing.assert_allclose(eig.backward, quartic_roots(-1, speed, **params), rtol=1e-13)
+
+
+def test_campbell_through_the_crossing():
+    diagram = rotors.campbell([0.0, 100.000005, 200.00001], d12=0.0, **CROSSING)
+    np.testing.assert_allclose(diagram.forward[1], [100.0, (100.000005 * 0.3 + np.sqrt(
+        (100.000005 * 0.3) ** 2 + 4 * 0.8 * 5e3)) / 1.6], rtol=1e-14)
 
 
 @pytest.mark.parametrize("params", [ROTOR, DISC])
@@ -99,6 +191,23 @@ def test_bad_input():
         rotors.rotor(1.0, **{**ROTOR, "d12": 1e6})
     with pytest.raises(InputError, match="speeds"):
         rotors.campbell([1.0], **ROTOR)
+    with pytest.raises(InputError, match="orders"):
+        rotors.campbell([0.0, 1.0], orders=(1.0, -2.0), **ROTOR)
+    with pytest.raises(InputError, match="mass"):
+        rotors.rotor(1.0, **{**ROTOR, "mass": "10"})
+    with pytest.raises(InputError, match="d12"):
+        rotors.rotor(1.0, **{**ROTOR, "d12": True})
+
+
+def test_negative_speed_is_refused():
+    # the spin direction defines +z: forward (y = -i x) would flip meaning for Omega < 0
+    for call in (lambda: rotors.rotating_mass(2.0, 8.0, -1.25),
+                 lambda: rotors.rotating_mass_eigen(2.0, 8.0, -1.25),
+                 lambda: rotors.rotating_mass_matrices(2.0, 8.0, -1.25),
+                 lambda: rotors.rotor(-50.0, **ROTOR), lambda: rotors.rotor_eigen(-50.0, **ROTOR),
+                 lambda: rotors.rotor_matrices(-50.0, **ROTOR)):
+        with pytest.raises(InputError, match="speed must be finite and >= 0"):
+            call()
 
 
 def test_uncoupled_rotor_closed_form():

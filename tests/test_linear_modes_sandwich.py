@@ -1,11 +1,12 @@
 """Sandwich beam: substitution with the derived ratio relation against 2N Ritz and Table 3."""
 
+import mpmath
 import numpy as np
 import numpy.polynomial.polynomial as npoly
 import pytest
 
 from linear_modes import sandwich
-from orbits.errors import InputError
+from orbits.errors import InputError, NumericalFailure
 
 TABLE2 = sandwich.SandwichBeam()
 OTHER = sandwich.SandwichBeam(youngs_modulus=70e9, core_shear_modulus=0.1e9, face_density=2700,
@@ -34,8 +35,61 @@ def test_substitution_equals_ritz(beam):
     np.testing.assert_allclose(sub.frequencies_hz, rz.frequencies_hz, rtol=1e-12)
     np.testing.assert_allclose(sub.second_spectrum_hz, rz.second_spectrum_hz, rtol=1e-12)
     np.testing.assert_allclose(sub.ratios, rz.ratios, rtol=1e-10, atol=1e-11)
-    np.testing.assert_allclose(sub.angular_frequencies, 2 * np.pi * sub.frequencies_hz,
-                               rtol=1e-15)
+
+
+def per_n_frequencies_hz(beam, n):
+    """Both frequencies of half-wave n from the 2x2 energy matrices in 40-digit arithmetic
+    (the entries written out here from the energies of the module docstring)."""
+    mpmath.mp.dps = 40
+    e, g, rf, rc, hf, hc, length = (mpmath.mpf(v) for v in (
+        beam.youngs_modulus, beam.core_shear_modulus, beam.face_density, beam.core_density,
+        beam.face_thickness, beam.core_thickness, beam.length))
+    k = n * mpmath.pi / length
+    m = 2 * rf * hf + rc * hc
+    m11, m12, m22 = 2 * rf * hf ** 3 * k * k / 3 + m, rf * hc * hf * hf * k / 2, \
+        rf * hf * hc * hc / 2 + rc * hc ** 3 / 12
+    k11, k12, k22 = 2 * e * hf ** 3 * k ** 4 / 3 + g * hc * k * k, \
+        e * hf * hf * hc * k ** 3 / 2 - g * hc * k, e * hf * hc * hc * k * k / 2 + g * hc
+    a, b, c = m11 * m22 - m12 ** 2, -(m11 * k22 + m22 * k11 - 2 * m12 * k12), k11 * k22 - k12 ** 2
+    d = mpmath.sqrt(b * b - 4 * a * c)
+    return [float(mpmath.sqrt(s) / (2 * mpmath.pi)) for s in ((-b - d) / (2 * a), (-b + d) / (2 * a))]
+
+
+def random_beams(count, seed=0):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        yield sandwich.SandwichBeam(
+            youngs_modulus=10 ** rng.uniform(9, 12), core_shear_modulus=10 ** rng.uniform(6, 10),
+            face_density=10 ** rng.uniform(3, 4.3), core_density=10 ** rng.uniform(1, 3),
+            face_thickness=10 ** rng.uniform(-4, -2), core_thickness=10 ** rng.uniform(-3, -1),
+            length=10 ** rng.uniform(-1, 1))
+
+
+def test_substitution_on_random_beams_against_high_precision():
+    # includes beams whose spurious root (lambda = 0) lies close to the first-spectrum root
+    for beam in random_beams(60):
+        sub = sandwich.substitution(4, beam)
+        for n in range(1, 5):
+            np.testing.assert_allclose(
+                [sub.frequencies_hz[n - 1], sub.second_spectrum_hz[n - 1]],
+                per_n_frequencies_hz(beam, n), rtol=1e-11)
+
+
+def test_tiny_and_huge_scales():
+    # a vanishing core shear modulus: the faces alone, still a well-posed 2x2 problem per n
+    beam = sandwich.SandwichBeam(core_shear_modulus=1e-300)
+    for method in sandwich.METHODS.values():
+        res = method(3, beam)
+        for n in range(1, 4):
+            np.testing.assert_allclose(
+                [res.frequencies_hz[n - 1], res.second_spectrum_hz[n - 1]],
+                per_n_frequencies_hz(beam, n), rtol=1e-11)
+    # k = pi / L overflows: reported, naming the parameters involved
+    for method in sandwich.METHODS.values():
+        with pytest.raises(NumericalFailure, match="length"):
+            method(2, sandwich.SandwichBeam(length=1e-300))
+        with pytest.raises(NumericalFailure, match="core_shear_modulus"):
+            method(2, sandwich.SandwichBeam(core_shear_modulus=1e-310))
 
 
 @pytest.mark.parametrize("beam", [TABLE2, OTHER])
@@ -107,3 +161,14 @@ def test_bad_input():
         sandwich.substitution(0)
     with pytest.raises(InputError, match="modes"):
         sandwich.ritz(0)
+    with pytest.raises(InputError, match="modes"):
+        sandwich.substitution(True)
+    with pytest.raises(InputError, match="length"):
+        sandwich.SandwichBeam(length="0.3")
+    with pytest.raises(InputError, match="core_density"):
+        sandwich.SandwichBeam(core_density=True)
+    for n in (0, 2.5, True):
+        with pytest.raises(InputError, match="n must be"):
+            sandwich.core_rotation_ratio(TABLE2, n, 1000.0)
+    with pytest.raises(InputError, match="angular_frequency"):
+        sandwich.core_rotation_ratio(TABLE2, 1, "a")

@@ -84,6 +84,23 @@ def test_angular_frequencies_euler_bernoulli_limit():
     np.testing.assert_allclose(w, expected, rtol=1e-15)
     with pytest.raises(InputError, match="density"):
         timoshenko.angular_frequencies([1.0], 1.0, 0.0, 1.0, 1.0)
+    with pytest.raises(InputError, match="frequency_parameters"):
+        timoshenko.angular_frequencies("a", 1.0, 1.0, 1.0, 1.0)
+    with pytest.raises(InputError, match="length"):
+        timoshenko.angular_frequencies([1.0], 1.0, 1.0, 1.0, True)
+
+
+@pytest.mark.parametrize("modes", [5, 60])
+def test_thinnest_allowed_beam_all_methods(modes):
+    # h/L = 1e-6, the lower bound: first order in r^2 beta^2 of the frequency equation,
+    # s1 = beta^4 / (1 + r^2 beta^2 (1 + e)) + O(r^4 beta^8), with r^4 beta^4 < 1e-17 here
+    ratio, nu, kappa = 1e-6, 0.3, 1.0
+    r2, e = ratio ** 2 / 12, 2 * (1 + nu) / kappa
+    beta = np.arange(1, modes + 1) * np.pi
+    expected = beta * (1 + r2 * beta ** 2 * (1 + e)) ** -0.25
+    for method in timoshenko.METHODS.values():
+        np.testing.assert_allclose(method(ratio, modes, kappa, nu).frequencies, expected,
+                                   rtol=1e-14)
 
 
 @pytest.mark.parametrize("kwargs, word", [
@@ -92,6 +109,12 @@ def test_angular_frequencies_euler_bernoulli_limit():
     (dict(thickness_ratio=0.1, modes=0), "modes"),
     (dict(thickness_ratio=0.1, modes=3, shear_coefficient=0.0), "shear_coefficient"),
     (dict(thickness_ratio=0.1, modes=3, poisson=0.5), "poisson"),
+    (dict(thickness_ratio=1e-7, modes=3), "thickness_ratio"),
+    (dict(thickness_ratio="0.1", modes=3), "thickness_ratio"),
+    (dict(thickness_ratio=0.1, modes=True), "modes"),
+    (dict(thickness_ratio=0.1, modes=2.5), "modes"),
+    (dict(thickness_ratio=0.1, modes=3, poisson="0.3"), "poisson"),
+    (dict(thickness_ratio=True, modes=3), "thickness_ratio"),
 ])
 def test_bad_input(kwargs, word):
     for method in timoshenko.METHODS.values():
@@ -147,14 +170,22 @@ def test_table1_present_row_agreeing_entries():
         assert abs(ours - paper) <= 0.5e-4 + 1e-12
 
 
+# of the misplaced Ref. [18] entries (h/L = 0.1, Omega_2..5), these two are more than half a
+# unit of the 4th decimal from the exact h/L = 0.05 values (DSC discretisation, as elsewhere)
+MISPLACED_BEYOND_HALF_UNIT = {3: "0.72e-4 from the exact h/L = 0.05 value",
+                              5: "0.56e-4 from the exact h/L = 0.05 value"}
+
+
 def test_table1_misplaced_ref18_row_is_h_over_l_005():
-    # the claim in the notes: Ref. [18]'s h/L = 0.1 entries 2-5 are its h/L = 0.05 values.
-    # They match the exact h/L = 0.05 solution to within one unit of the 4th decimal, the
-    # agreement Ref. [18]'s DSC values have elsewhere (h/L = 0.02), and are 0.14-1.4 away from
-    # the h/L = 0.1 solution
+    # the claim in the notes: Ref. [18]'s h/L = 0.1 entries 2-5 are its h/L = 0.05 values, to
+    # within a unit of the 4th decimal; at the printed precision (half a unit) all but the two
+    # entries named above agree, and all four are 0.14-1.4 away from the h/L = 0.1 solution
     ours = timoshenko.exact(0.05, 5, 5 / 6, 0.3).frequencies
     paper = np.array(timoshenko.PAPER_TABLE1[(0.1, "Ref. [18]")])
-    np.testing.assert_allclose(ours[1:], paper[1:], atol=1e-4)
+    for j in range(2, 6):
+        agrees = abs(ours[j - 1] - paper[j - 1]) <= 0.5e-4
+        assert agrees == (j not in MISPLACED_BEYOND_HALF_UNIT), j
+        assert abs(ours[j - 1] - paper[j - 1]) <= 1e-4
     at_01 = timoshenko.exact(0.1, 5, 5 / 6, 0.3).frequencies
     assert np.all(np.abs(at_01[1:] - paper[1:]) > 0.1)
 
