@@ -131,48 +131,43 @@ def lindstedt_poincare(g, order):
     for d in range(2, n_ord + 1):
         for i in range(d + 1):
             powers[(i, d - i)] = np.zeros((n_ord + 1, m))
+    # divisors of the non-secular harmonics, w0^2 (1 - n^2); the first harmonic is removed
+    denom = w0sq * (1.0 - harm.astype(float) ** 2)
+    denom[1] = 1.0
     # an overflow (a near-resonant or extreme case) is caught by the caller's finiteness check
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        _solve_orders(g, n_ord, w0sq, m, tau, harm, x, dx, ddx, y, w, wsq, cos_c, sin_c, sine_res,
-                      rhs_norms, terms, powers)
+        for k in range(2, n_ord + 1):
+            # order-k coefficient of every power x^i y^j, degree by degree (each needs orders < k)
+            for d in range(2, k + 1):
+                for i in range(d, -1, -1):
+                    j = d - i
+                    base, prev = (x, powers[(i - 1, j)]) if i > 0 else (y, powers[(0, j - 1)])
+                    ls = np.arange(1, k - d + 2)
+                    powers[(i, j)][k] = np.einsum("lm,lm->m", base[ls], prev[k - ls])
+            rhs = np.zeros(m)
+            for i, j in terms:
+                if i + j <= k:
+                    rhs += g[i, j] * powers[(i, j)][k]
+            for j in range(1, k - 1):
+                rhs -= wsq[j] * ddx[k - j]
+            spec = np.fft.rfft(rhs) / (m / 2.0)
+            c1, s1 = spec[1].real, -spec[1].imag
+            # secular cos: c1 + W_{k-1} = 0
+            wsq[k - 1] = -c1
+            w[k - 1] = (wsq[k - 1] - sum(w[a] * w[k - 1 - a] for a in range(1, k - 1))) / (2.0 * w[0])
+            sine_res[k] = s1
+            rhs_norms[k] = np.linalg.norm(spec[:k + 1])
+            spec[1] = 0.0
+            xk = spec / denom
+            xk[0] *= 0.5  # rfft's zero harmonic counts once
+            cos_c[k, :k + 1] = xk[:k + 1].real
+            sin_c[k, :k + 1] = -xk[:k + 1].imag
+            nh = harm[:k + 1]
+            ang = np.outer(tau, nh)
+            x[k] = np.cos(ang) @ cos_c[k, :k + 1] + np.sin(ang) @ sin_c[k, :k + 1]
+            dx[k] = np.cos(ang) @ (nh * sin_c[k, :k + 1]) - np.sin(ang) @ (nh * cos_c[k, :k + 1])
+            ddx[k] = -(np.cos(ang) @ (nh ** 2 * cos_c[k, :k + 1])
+                       + np.sin(ang) @ (nh ** 2 * sin_c[k, :k + 1]))
+            y[k] = sum(w[ell] * dx[k - ell] for ell in range(k))
     w[n_ord] = 0.0
     return LindstedtSeries(n_ord, w, cos_c, sin_c, sine_res, rhs_norms)
-
-
-def _solve_orders(g, n_ord, w0sq, m, tau, harm, x, dx, ddx, y, w, wsq, cos_c, sin_c, sine_res,
-                  rhs_norms, terms, powers):
-    """Orders 2..N of the series, filling the arrays in place (see the module docstring)."""
-    for k in range(2, n_ord + 1):
-        # order-k coefficient of every power x^i y^j, degree by degree (each needs orders < k)
-        for d in range(2, k + 1):
-            for i in range(d, -1, -1):
-                j = d - i
-                base, prev = (x, powers[(i - 1, j)]) if i > 0 else (y, powers[(0, j - 1)])
-                ls = np.arange(1, k - d + 2)
-                powers[(i, j)][k] = np.einsum("lm,lm->m", base[ls], prev[k - ls])
-        rhs = np.zeros(m)
-        for i, j in terms:
-            if i + j <= k:
-                rhs += g[i, j] * powers[(i, j)][k]
-        for j in range(1, k - 1):
-            rhs -= wsq[j] * ddx[k - j]
-        spec = np.fft.rfft(rhs) / (m / 2.0)
-        c1, s1 = spec[1].real, -spec[1].imag
-        # secular cos: c1 + W_{k-1} = 0
-        wsq[k - 1] = -c1
-        w[k - 1] = (wsq[k - 1] - sum(w[a] * w[k - 1 - a] for a in range(1, k - 1))) / (2.0 * w[0])
-        sine_res[k] = s1
-        rhs_norms[k] = np.linalg.norm(spec[:k + 1])
-        spec[1] = 0.0
-        denom = w0sq * (1.0 - harm.astype(float) ** 2)
-        denom[1] = 1.0
-        xk = spec / denom
-        xk[0] *= 0.5  # rfft's zero harmonic counts once
-        cos_c[k, :k + 1] = xk[:k + 1].real
-        sin_c[k, :k + 1] = -xk[:k + 1].imag
-        nh = harm[:k + 1]
-        ang = np.outer(tau, nh)
-        x[k] = np.cos(ang) @ cos_c[k, :k + 1] + np.sin(ang) @ sin_c[k, :k + 1]
-        dx[k] = np.cos(ang) @ (nh * sin_c[k, :k + 1]) - np.sin(ang) @ (nh * cos_c[k, :k + 1])
-        ddx[k] = -(np.cos(ang) @ (nh ** 2 * cos_c[k, :k + 1]) + np.sin(ang) @ (nh ** 2 * sin_c[k, :k + 1]))
-        y[k] = sum(w[ell] * dx[k - ell] for ell in range(k))
