@@ -432,18 +432,22 @@ def campbell(speeds, mass, jt, jp, d11, d12, d22, orders=(1.0,)):
 
 
 def plot_campbell(diagram, path):
-    """Draw a :class:`CampbellDiagram` to ``path`` (format from the suffix, e.g. ``.png``).
+    """Draw a :class:`CampbellDiagram` to ``path`` (format from the suffix, e.g. ``.png``),
+    written atomically.
 
     Forward whirl solid, backward dashed, excitation lines dotted, critical speeds marked.
     Needs matplotlib (``pip install l4orbits[plot]``).
     """
     try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
     except ImportError:
         raise ImportError("plotting needs matplotlib: pip install 'l4orbits[plot]'") from None
-    fig, ax = plt.subplots(figsize=(7, 5))
+    from orbits.plotting import save_figure
+
+    fig = Figure(figsize=(7, 5))
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
     for j in range(2):
         ax.plot(diagram.speeds, diagram.forward[:, j], "C0-",
                 label="forward whirl" if j == 0 else None)
@@ -463,6 +467,5 @@ def plot_campbell(diagram, path):
     ax.set_title("Campbell diagram, 4-DOF rigid rotor")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
     return path

@@ -4,16 +4,18 @@ Every plot is in the synodic barycentric frame, nondimensional units (see :mod:`
 """
 
 import io
+import os
 
 import numpy as np
 
 from .files import atomic_write_bytes
 
 
-def _save(fig, path, dpi):
-    """Render ``fig`` as PNG and write it atomically (see :mod:`orbits.files`)."""
+def save_figure(fig, path, dpi=120):
+    """Render a matplotlib figure in the format of ``path``'s suffix (PNG when it has none)
+    and write it atomically (see :mod:`orbits.files`); return the path."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format=os.path.splitext(os.fspath(path))[1].lstrip(".") or "png", dpi=dpi)
     return atomic_write_bytes(path, buf.getvalue())
 
 
@@ -68,7 +70,7 @@ def plot_family(family, path, samples=400, dpi=120):
     ax_tc.legend(loc="best", fontsize=8)
     fig.tight_layout()
 
-    return _save(fig, path, dpi)
+    return save_figure(fig, path, dpi)
 
 
 def plot_convergence(rows, path, dpi=120):
@@ -126,4 +128,4 @@ def plot_convergence(rows, path, dpi=120):
     axes[0].set_title(f"order convergence: {title}")
     axes[0].legend(loc="best", fontsize=8)
     fig.tight_layout()
-    return _save(fig, path, dpi)
+    return save_figure(fig, path, dpi)
