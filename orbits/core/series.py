@@ -159,7 +159,11 @@ def _forces(X, W, p, mu, npos):
         W[_SZ, k] = sz
         W[_U1, k] = s1 + sy + sz
         W[_U2, k] = s2 + sy + sz
-        # E = c (u^(-3/2) - 1)
+        # E = c (u^(-3/2) - 1), and in the same loop (they read the same E_j) the terms j < k
+        # of the force sums of the far field
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
         if k == 0:
             dx = X[0, 0]
             dy = X[1, 0]
@@ -180,28 +184,30 @@ def _forces(X, W, p, mu, npos):
                 g1 += w * W[_U1, k - j] * W[_E1, j]
                 g2 += w * W[_U2, k - j] * W[_E2, j]
                 w += 0.5
+                e = W[_E, j]
+                fx += e * X[0, k - j]
+                fy += e * X[1, k - j]
+                if npos == 3:
+                    fz += e * X[2, k - j]
             W[_E1, k] = g1 / (k * W[_U1, 0])
             W[_E2, k] = g2 / (k * W[_U2, 0])
-        W[_E, k] = W[_E1, k] + W[_E2, k]
+        e = W[_E1, k] + W[_E2, k]
+        W[_E, k] = e
+        if npos == 3:
+            fz += e * X[2, 0]
         # forces: far from the primaries with the O(1) parts of the offsets D1, D2, Y split off,
         # near one with the offsets themselves (the split parts would cancel there; module notes)
-        fx = 0.0
-        fy = 0.0
-        fz = 0.0
         if W[_NEAR, 0] == 0.0:
-            for j in range(k + 1):
-                fx += W[_E, j] * X[0, k - j]
-                fy += W[_E, j] * X[1, k - j]
-            e = W[_E, k]
+            fx += e * X[0, 0]
+            fy += e * X[1, 0]
             fx += 0.5 * (W[_E1, k] - W[_E2, k])
             fy += _S3_HI * e + _S3_LO * e
         else:
+            fx = 0.0
+            fy = 0.0
             for j in range(k + 1):
                 fx += W[_E1, j] * W[_D1, k - j] + W[_E2, j] * W[_D2, k - j]
                 fy += W[_E, j] * W[_Y, k - j]
-        if npos == 3:
-            for j in range(k + 1):
-                fz += W[_E, j] * X[2, k - j]
         inv = 1.0 / (k + 1)
         for i in range(npos):
             X[i, k + 1] = X[npos + i, k] * inv
