@@ -220,8 +220,18 @@ def _forces(X, W, p, mu, npos):
 @njit(**_SERIES_JIT)
 def _hessian(X, W, p, mu, npos):
     """Levels 0..p-1 of the Hessian entries of Omega along the solution (needs W of
-    _forces)."""
+    _forces).  One loop per level: the terms j < k of every sum need only levels < k, so
+    they run in the loop of the a_i recurrence and the terms j = k follow it."""
     for k in range(p):
+        q = 0.0
+        pxx = 0.0
+        hyy = 0.0
+        hzz = 0.0
+        hy = 0.0
+        oxy = 0.0
+        oxz = 0.0
+        oyz = 0.0
+        hyy3 = 0.0
         if k == 0:
             u1 = W[_U1, 0]
             u2 = W[_U2, 0]
@@ -235,50 +245,45 @@ def _hessian(X, W, p, mu, npos):
                 a1 += w * W[_U1, k - j] * W[_A1, j]
                 a2 += w * W[_U2, k - j] * W[_A2, j]
                 w += 1.5
+                i = k - j
+                q += W[_A1, j] * W[_D1, i] + W[_A2, j] * W[_D2, i]
+                pxx += W[_A1, j] * W[_S1, i] + W[_A2, j] * W[_S2, i]
+                oxy += W[_Q, j] * W[_Y, i]
+                if npos == 2:
+                    hyy += W[_H, j] * W[_SY, i]
+                else:
+                    hzz += W[_H, j] * W[_SZ, i]
+                    hy += W[_H, j] * W[_Y, i]
+                    oxz += W[_Q, j] * X[2, i]
+                    oyz += W[_HY, j] * X[2, i]
+                    hyy3 += W[_HY, j] * W[_Y, i]
             W[_A1, k] = a1 / (k * W[_U1, 0])
             W[_A2, k] = a2 / (k * W[_U2, 0])
-        W[_H, k] = W[_A1, k] + W[_A2, k]
-        q = 0.0
-        pxx = 0.0
-        hyy = 0.0
-        hzz = 0.0
-        hy = 0.0
-        for j in range(k + 1):
-            q += W[_A1, j] * W[_D1, k - j] + W[_A2, j] * W[_D2, k - j]
-            pxx += W[_A1, j] * W[_S1, k - j] + W[_A2, j] * W[_S2, k - j]
+        h = W[_A1, k] + W[_A2, k]
+        W[_H, k] = h
+        q += W[_A1, k] * W[_D1, 0] + W[_A2, k] * W[_D2, 0]
+        pxx += W[_A1, k] * W[_S1, 0] + W[_A2, k] * W[_S2, 0]
         if npos == 2:
-            for j in range(k + 1):
-                hyy += W[_H, j] * W[_SY, k - j]
+            hyy += h * W[_SY, 0]
         else:
-            for j in range(k + 1):
-                hzz += W[_H, j] * W[_SZ, k - j]
-                hy += W[_H, j] * W[_Y, k - j]
+            hzz += h * W[_SZ, 0]
+            hy += h * W[_Y, 0]
         W[_Q, k] = q
         W[_HY, k] = hy
-        one = 1.0 if k == 0 else 0.0
+        oxy += q * W[_Y, 0]
         W[_OXX, k] = -W[_E, k] + 3.0 * pxx
-        oxy = 0.0
-        oxz = 0.0
-        oyz = 0.0
-        hyy3 = 0.0
-        if npos == 2:
-            for j in range(k + 1):
-                oxy += W[_Q, j] * W[_Y, k - j]
-        else:
-            for j in range(k + 1):
-                oxy += W[_Q, j] * W[_Y, k - j]
-                oxz += W[_Q, j] * X[2, k - j]
-                oyz += W[_HY, j] * X[2, k - j]
-                hyy3 += W[_HY, j] * W[_Y, k - j]
         W[_OXY, k] = 3.0 * oxy
         if npos == 2:
             W[_OYY, k] = -W[_E, k] + 3.0 * hyy
         else:
+            oxz += q * X[2, 0]
+            oyz += hy * X[2, 0]
+            hyy3 += hy * W[_Y, 0]
+            one = 1.0 if k == 0 else 0.0
             W[_OYY, k] = -W[_E, k] + 3.0 * hyy3
             W[_OZZ, k] = -one - W[_E, k] + 3.0 * hzz
             W[_OXZ, k] = 3.0 * oxz
             W[_OYZ, k] = 3.0 * oyz
-
 
 @njit(**_SERIES_JIT)
 def _stm_planar(X, W, p):
