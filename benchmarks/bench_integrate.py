@@ -19,10 +19,11 @@ short family at eps = 0.1, from ``orbits.build_model``):
    ``taylor_adaptive_batch`` (SIMD width ``recommended_simd_size()``) run serially and with
    ``ensemble_propagate_until_batch`` (threads).
 
-Timings are wall-clock, best of several repeats of the whole call (ours: validation and the
-result object included; heyoka: resetting time and state, then ``propagate_until``), after a
-warm-up (numba cache load or compile, heyoka JIT).  heyoka is optional (skipped if absent).
-The load average is printed: the machine is shared.
+Timings are wall-clock, the best of 15 rounds of about 0.05 s each (7 for the batch) of the
+whole call (ours: validation and the result object included; heyoka: resetting time and state,
+then ``propagate_until``), our rounds and heyoka's interleaved so that both see the same drift
+of the shared machine's speed, after a warm-up (numba cache load or compile, heyoka JIT).
+heyoka is optional (skipped if absent).  The load average is printed: the machine is shared.
 """
 
 import math
@@ -68,6 +69,18 @@ def number_for(func):
     return max(1, int(0.05 / max(t, 1e-7)))
 
 
+def paired_times(funcs, repeat=15):
+    """Best time per call of each function, their rounds interleaved (the machine is shared:
+    its speed drifts by up to 1.5x over seconds, and interleaving exposes every function to
+    the same drift)."""
+    numbers = [number_for(f) for f in funcs]
+    best = [math.inf] * len(funcs)
+    for _ in range(repeat):
+        for i, (f, number) in enumerate(zip(funcs, numbers)):
+            best[i] = min(best[i], best_time(f, repeat=1, number=number))
+    return best
+
+
 def hy_system(mu):
     return reference_field.heyoka_equations(hy, mu)
 
@@ -105,21 +118,23 @@ def single_period(label, state, period):
     ref, how = reference(state, period)
     print(f"  reference: {how}")
     ours = {}
-    for tol in TOLS:
-        func = lambda: propagate(state, period, MU, rtol=tol, atol=tol)  # noqa: E731
-        res = func()
-        ours[tol] = (best_time(func, number=number_for(func)), err(res.state, ref))
     theirs = {}
-    if hy is not None:
-        for tol in TOLS:
-            ta = hy.taylor_adaptive(hy_system(MU), list(state), tol=tol)
+    for tol in TOLS:
+        func = lambda tol=tol: propagate(state, period, MU, rtol=tol, atol=tol)  # noqa: E731
+        error = err(func().state, ref)
+        if hy is None:
+            ours[tol] = (paired_times([func])[0], error)
+            continue
+        ta = hy.taylor_adaptive(hy_system(MU), list(state), tol=tol)
 
-            def run(ta=ta):
-                ta.time = 0.0
-                ta.state[:] = state
-                ta.propagate_until(period)
-            run()
-            theirs[tol] = (best_time(run, number=number_for(run)), err(ta.state, ref))
+        def run(ta=ta):
+            ta.time = 0.0
+            ta.state[:] = state
+            ta.propagate_until(period)
+        run()
+        t_o, t_h = paired_times([func, run])
+        ours[tol] = (t_o, error)
+        theirs[tol] = (t_h, err(ta.state, ref))
     for tol in TOLS:
         t_h = theirs.get(tol, (None,))[0]
         row(f"ours   taylor tol {tol:g}", *ours[tol], base=t_h)
@@ -153,13 +168,14 @@ def stm_period(label, state, period):
     ref, how = reference(state, period, stm=True)
     print(f"  reference: {how}")
     for tol in TOLS:
-        func = lambda: propagate_stm(state, period, MU, rtol=tol, atol=tol)  # noqa: E731
+        func = lambda tol=tol: propagate_stm(state, period, MU, rtol=tol, atol=tol)  # noqa: E731
         res = func()
         mine = np.concatenate([res.state, res.stm.ravel()])
-        t_o = best_time(func, number=number_for(func))
         e_o = err(mine, ref) if ref is not None else math.nan
         t_h = None
-        if hy is not None:
+        if hy is None:
+            t_o = paired_times([func])[0]
+        else:
             ta = hy.taylor_adaptive(hy.var_ode_sys(hy_system(MU), hy.var_args.vars, order=1),
                                     list(state), tol=tol)
             ic = np.array(ta.state)
@@ -169,7 +185,7 @@ def stm_period(label, state, period):
                 ta.state[:] = ic
                 ta.propagate_until(period)
             run()
-            t_h = best_time(run, number=number_for(run))
+            t_o, t_h = paired_times([func, run])
             e_h = err(ta.state, ref)
         row(f"ours   STM tol {tol:g}", t_o, e_o, base=t_h)
         if t_h is not None:
@@ -184,8 +200,7 @@ def batch(state, period):
     for tol in (1e-13, 1e-15):
         func = lambda: propagate_batch(states, period, MU, rtol=tol, atol=tol)  # noqa: E731
         res = func()
-        t_o = best_time(func, repeat=3)
-        line = f"  tol {tol:g}: ours {t_o * 1e3:8.2f} ms"
+        t_o = paired_times([func], repeat=7)[0]
         if hy is not None:
             bs = hy.recommended_simd_size()
             ta = hy.taylor_adaptive_batch(hy_system(MU), np.ascontiguousarray(states[:bs].T),
@@ -200,7 +215,7 @@ def batch(state, period):
                     ta.propagate_until(period)
                     out[k * bs:(k + 1) * bs] = ta.state.T
             serial()
-            t_s = best_time(serial, repeat=3)
+            t_o, t_s = paired_times([func, serial], repeat=7)
             def ensemble():
                 def gen(tab, i):
                     tab.set_time(0.0)
@@ -210,6 +225,8 @@ def batch(state, period):
             ensemble()
             t_e = best_time(ensemble, repeat=3)
             diff = float(np.abs(out - res.states).max())
+        line = f"  tol {tol:g}: ours {t_o * 1e3:8.2f} ms"
+        if hy is not None:
             line += (f" | heyoka SIMD batch {bs}: serial {t_s * 1e3:8.2f} ms ({t_s / t_o:.2f}x),"
                      f" ensemble threads {t_e * 1e3:8.2f} ms ({t_e / t_o:.2f}x) | "
                      f"max |ours - heyoka| {diff:.1e}")
