@@ -10,7 +10,7 @@ short family at eps = 0.1, from ``orbits.build_model``):
 1. state over one period: ours vs heyoka ``taylor_adaptive`` at several tolerances, errors
    against heyoka in x87 long double at tol 1e-19 (or, without heyoka, mpmath's ``odefun`` at 30
    digits); and vs scipy's ``solve_ivp(method="DOP853")`` at rtol = atol = 1e-12 (target
-   >= 600x with an error no larger than scipy's: our fastest run whose error is at most
+   >= 600x with an error no larger than scipy's: our loosest tolerance whose error is at most
    scipy's).  Our rtol is relative to |X - X_L4| (the Taylor method runs in L4-centred
    coordinates), heyoka's to |X|;
 2. state + STM over one period: ours vs heyoka's variational integrator (``var_ode_sys``);
@@ -152,13 +152,16 @@ def single_period(label, state, period):
     sp = lambda: solve_ivp(lambda t, y: cr3bp.acceleration(y, MU), (0.0, period),  # noqa: E731
                            state, method="DOP853", rtol=1e-12, atol=1e-12)
     sol = sp()
-    t_s = best_time(sp, repeat=3)
     e_s = err(sol.y[:, -1], ref)
+    # scipy is timed apart: right after a solve_ivp call our next thousand calls ran 1.3 times
+    # slower (measured), so interleaving would penalise ours
+    t_s = best_time(sp, repeat=5)
     row("scipy DOP853 rtol=atol=1e-12", t_s, e_s)
-    # the target: our fastest run whose error is no larger than scipy's
-    tol, (t_o, e_o) = min(((k, v) for k, v in ours.items() if v[1] <= e_s),
-                          key=lambda item: item[1][0])
-    print(f"  ours (tol {tol:g}, fastest with error <= scipy's) vs scipy: {t_s / t_o:.0f}x "
+    # the target: our loosest tolerance (fewest steps, lowest order) whose error is no larger
+    # than scipy's
+    tol = max(k for k, v in ours.items() if v[1] <= e_s)
+    t_o, e_o = ours[tol]
+    print(f"  ours (tol {tol:g}, the loosest with error <= scipy's) vs scipy: {t_s / t_o:.0f}x "
           f"faster (target >= 600x), error {e_o:.2e} vs {e_s:.2e}")
     return ours, theirs
 
