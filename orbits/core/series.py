@@ -179,8 +179,10 @@ def _forces(X, W, p, mu, npos):
         else:
             g1 = -1.5 * k * W[_U1, k] * (1.0 - mu)  # the constant c of g_0 = c + E_0
             g2 = -1.5 * k * W[_U2, k] * mu
-            w = -1.5 * k  # the weight -1.5 (k - j) - j, exact in a float counter (no int to
-            for j in range(k):  # float conversions in the loop)
+            # the weight -1.5 (k - j) - j as a float counter (exact: multiples of 1/2), which
+            # spares two int-to-float conversions per term
+            w = -1.5 * k
+            for j in range(k):
                 g1 += w * W[_U1, k - j] * W[_E1, j]
                 g2 += w * W[_U2, k - j] * W[_E2, j]
                 w += 0.5
