@@ -12,7 +12,8 @@ short family at eps = 0.1, from ``orbits.build_model``):
    digits); and vs scipy's ``solve_ivp(method="DOP853")`` at rtol = atol = 1e-12 (target
    >= 600x with an error no larger than scipy's: our loosest tolerance whose error is at most
    scipy's).  Our rtol is relative to |X - X_L4| (the Taylor method runs in L4-centred
-   coordinates), heyoka's to |X|;
+   coordinates), heyoka's to |X|.  A second row per tolerance times our compiled kernel
+   called directly, to show what the Python side (validation, result object) costs;
 2. state + STM over one period: ours vs heyoka's variational integrator (``var_ode_sys``);
 3. a batch of 1000 states near the long orbit, one period each: ``propagate_batch``
    (threads over slices of the rows, ``workers`` = the usable cores) vs heyoka's
@@ -36,6 +37,7 @@ from scipy.integrate import solve_ivp
 
 import orbits
 from orbits import cr3bp, systems
+from orbits.core import kernels
 from orbits.integrate import propagate, propagate_batch, propagate_stm
 from orbits.integrate.api import _usable_cores
 
@@ -81,6 +83,17 @@ def paired_times(funcs, repeat=15):
     return best
 
 
+def kernel_call(state, period, tol):
+    """Our compiled Taylor kernel called directly with the arguments ``propagate`` passes it:
+    the integration without the Python side (validation, result object)."""
+    y0 = np.ascontiguousarray(state, dtype=float)
+    n = y0.shape[0]
+    y_out, y_move = np.empty(n), np.empty(n)
+    no_times, no_rows = np.empty(0), np.empty((0, n))
+    return lambda: kernels.taylor_run(y0, period, MU, tol, tol, no_times, 1_000_000, 1e-6,
+                                      y_out, y_move, no_rows, 0, 0.0, 0, 0, no_times, no_rows)
+
+
 def hy_system(mu):
     return reference_field.heyoka_equations(hy, mu)
 
@@ -119,11 +132,13 @@ def single_period(label, state, period):
     print(f"  reference: {how}")
     ours = {}
     theirs = {}
+    kernel_only = {}
     for tol in TOLS:
         func = lambda tol=tol: propagate(state, period, MU, rtol=tol, atol=tol)  # noqa: E731
         error = err(func().state, ref)
+        kernel = kernel_call(state, period, tol)
         if hy is None:
-            ours[tol] = (paired_times([func])[0], error)
+            ours[tol], kernel_only[tol] = ((t, error) for t in paired_times([func, kernel]))
             continue
         ta = hy.taylor_adaptive(hy_system(MU), list(state), tol=tol)
 
@@ -132,12 +147,14 @@ def single_period(label, state, period):
             ta.state[:] = state
             ta.propagate_until(period)
         run()
-        t_o, t_h = paired_times([func, run])
+        t_o, t_k, t_h = paired_times([func, kernel, run])
         ours[tol] = (t_o, error)
+        kernel_only[tol] = (t_k, error)
         theirs[tol] = (t_h, err(ta.state, ref))
     for tol in TOLS:
         t_h = theirs.get(tol, (None,))[0]
         row(f"ours   taylor tol {tol:g}", *ours[tol], base=t_h)
+        row("  ours, the kernel alone (no validation)", *kernel_only[tol], base=t_h)
         if tol in theirs:
             row(f"heyoka taylor tol {tol:g}", *theirs[tol])
     if theirs:
