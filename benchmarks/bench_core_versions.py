@@ -25,6 +25,7 @@ import numpy as np
 import orbits
 from orbits import systems
 from orbits.core import kernels
+from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
@@ -52,8 +53,9 @@ def runner(kern, y0, period, tol):
     no_times, no_rows, zero = np.empty(0), np.empty((0, n)), np.int64(0)
 
     def run():
-        return kern.taylor_run(y0, period, MU, tol, tol, no_times, 1_000_000, 1e-6, y_out,
-                               y_move, no_rows, zero, 0.0, zero, zero, no_times, no_rows)
+        return kern.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
+                               DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, zero, 0.0, zero, zero,
+                               no_times, no_rows)
     return run
 
 

@@ -39,6 +39,7 @@ import orbits
 from orbits import cr3bp, systems
 from orbits.core import kernels
 from orbits.integrate import propagate, propagate_batch, propagate_stm
+from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS
 from orbits.integrate.api import _usable_cores
 
 # the hand-written CR3BP kept once in the tests (tests/reference)
@@ -90,8 +91,9 @@ def kernel_call(state, period, tol):
     n = y0.shape[0]
     y_out, y_move = np.empty(n), np.empty(n)
     no_times, no_rows = np.empty(0), np.empty((0, n))
-    return lambda: kernels.taylor_run(y0, period, MU, tol, tol, no_times, 1_000_000, 1e-6,
-                                      y_out, y_move, no_rows, 0, 0.0, 0, 0, no_times, no_rows)
+    return lambda: kernels.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
+                                      DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, 0, 0.0, 0, 0,
+                                      no_times, no_rows)
 
 
 def hy_system(mu):
