@@ -5,7 +5,8 @@ process with their timing rounds interleaved.  Run by hand::
 
 The shared machine's speed drifts by up to 1.5x over seconds, so two separate benchmark runs
 cannot resolve a 10-30% change; here each round of one version is followed by a round of the
-other and the best of 25 rounds is kept for each.  The revision's ``orbits/core`` is copied
+other and the best of 25 rounds of about 0.05 s is kept for each (``paired_times`` and
+``kernel_call`` of bench_integrate).  The revision's ``orbits/core`` is copied
 into a temporary package (its numba kernels compile there on first use, about 30 s) and must
 have the working tree's ``kernels.taylor_run`` signature.  Cases: one period of the Earth-Moon
 order-15 series orbits (long eps = 0.05, short eps = 0.1) at three tolerances, the state alone
@@ -13,21 +14,15 @@ and with the STM; the kernel is called directly (no Python validation or result 
 """
 
 import importlib
-import math
 import os
 import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 
 import orbits
-from orbits import systems
-from orbits.core import kernels
-from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS
-
-MU = systems.SYSTEMS["earth-moon"].mass_ratio
+from bench_integrate import MU, kernel_call, paired_times  # the same kernel call and timing
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 
 
@@ -47,25 +42,6 @@ def core_at(revision, where):
     return importlib.import_module(name + ".kernels")
 
 
-def runner(kern, y0, period, tol):
-    n = y0.shape[0]
-    y_out, y_move = np.empty(n), np.empty(n)
-    no_times, no_rows, zero = np.empty(0), np.empty((0, n)), np.int64(0)
-
-    def run():
-        return kern.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
-                               DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, zero, 0.0, zero, zero,
-                               no_times, no_rows)
-    return run
-
-
-def rounds(run, number):
-    start = time.perf_counter()
-    for _ in range(number):
-        run()
-    return time.perf_counter() - start
-
-
 def main():
     revision = sys.argv[1] if len(sys.argv) > 1 else "HEAD"
     print(f"load average {os.getloadavg()}; A = orbits/core at {revision}, B = working tree; "
@@ -78,16 +54,13 @@ def main():
             for stm in (False, True):
                 y0 = np.concatenate([state, np.eye(4).ravel()]) if stm else state
                 for tol in (1e-11, 1e-13, 1e-15):
-                    a, b = runner(old, y0, period, tol), runner(kernels, y0, period, tol)
-                    ra, rb = a(), b()
-                    number = max(1, int(0.02 / max(rounds(b, 1), 1e-7)))
-                    best_a = best_b = math.inf
-                    for _ in range(25):
-                        best_a = min(best_a, rounds(a, number))
-                        best_b = min(best_b, rounds(b, number))
+                    a = kernel_call(y0, period, tol, kern=old)
+                    b = kernel_call(y0, period, tol)
+                    steps_a, steps_b = a()[2], b()[2]
+                    t_a, t_b = paired_times([a, b], repeat=25)
                     print(f"  {family:5s} {'state+STM' if stm else 'state    '} tol {tol:g}: "
-                          f"A {best_a / number * 1e6:7.1f} us  B {best_b / number * 1e6:7.1f} us"
-                          f"  A/B {best_a / best_b:.2f}  (steps {ra[2]} / {rb[2]})")
+                          f"A {t_a * 1e6:7.1f} us  B {t_b * 1e6:7.1f} us  A/B {t_a / t_b:.2f}"
+                          f"  (steps {steps_a} / {steps_b})")
     print(f"load average at the end {os.getloadavg()}")
 
 

@@ -84,16 +84,17 @@ def paired_times(funcs, repeat=15):
     return best
 
 
-def kernel_call(state, period, tol):
-    """Our compiled Taylor kernel called directly with the arguments ``propagate`` passes it:
-    the integration without the Python side (validation, result object)."""
+def kernel_call(state, period, tol, kern=kernels):
+    """Our compiled Taylor kernel (``kern.taylor_run``, by default the package's) called
+    directly with the arguments ``propagate`` passes it: the integration without the Python
+    side (validation, result object)."""
     y0 = np.ascontiguousarray(state, dtype=float)
     n = y0.shape[0]
     y_out, y_move = np.empty(n), np.empty(n)
     no_times, no_rows = np.empty(0), np.empty((0, n))
-    return lambda: kernels.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
-                                      DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, 0, 0.0, 0, 0,
-                                      no_times, no_rows)
+    return lambda: kern.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
+                                   DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, 0, 0.0, 0, 0,
+                                   no_times, no_rows)
 
 
 def hy_system(mu):
@@ -222,8 +223,9 @@ def batch(state, period):
     for tol in (1e-13, 1e-15):
         func = lambda: propagate_batch(states, period, MU, rtol=tol, atol=tol)  # noqa: E731
         res = func()
-        t_o = paired_times([func], repeat=7)[0]
-        if hy is not None:
+        if hy is None:
+            t_o = paired_times([func], repeat=7)[0]
+        else:
             bs = hy.recommended_simd_size()
             ta = hy.taylor_adaptive_batch(hy_system(MU), np.ascontiguousarray(states[:bs].T),
                                           tol=tol)
