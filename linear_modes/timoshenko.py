@@ -18,6 +18,7 @@ Defaults ``kappa = 1``, ``nu = 0.3`` reproduce the paper's own Table 1 rows ('Tr
 'Present'); Ref. [18]'s rows are reproduced with ``kappa = 5/6``, ``nu = 0.3``.
 """
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -304,6 +305,14 @@ def split_spectra(eigenvalues, vectors, wavenumbers):
     return first, second, ratio
 
 
+def _shifted_lu(stiffness, mass, shift):
+    """LU factors of ``K - shift M``; an exactly singular one is returned as it is (its zero
+    pivot is checked by the caller, so scipy's warning about it is not issued)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+        return scipy.linalg.lu_factor(stiffness - shift * mass, check_finite=False)
+
+
 def refined_eigh(stiffness, mass, max_steps=30):
     """Eigenpairs of ``K x = s M x`` (symmetric, M and K positive definite), each refined by
     inverse iteration to convergence.
@@ -339,7 +348,13 @@ def refined_eigh(stiffness, mass, max_steps=30):
     for i in range(len(s)):
         shift, x, previous = s[i], vecs[:, i], np.inf
         # fixed shift: converges to the eigenvalue nearest the starting one, never to another
-        solve = scipy.linalg.lu_factor(stiffness - shift * mass, check_finite=False)
+        solve = _shifted_lu(stiffness, mass, shift)
+        if not np.all(np.diag(solve[0])):
+            # the starting value is the eigenvalue to the last bit (an exactly singular
+            # K - shift M, seen on decoupled pencils): a shift a few ulps off it still
+            # converges to it in one step
+            shift *= 1.0 + 8.0 * eps
+            solve = _shifted_lu(stiffness, mass, shift)
         x = x / np.sqrt(x @ mass @ x)
         for step in range(max_steps):
             mx = mass @ x
