@@ -6,6 +6,7 @@ in extended precision for the 1e-12 closure target), the sympy closed form at th
 the z -> -z symmetry.
 """
 
+import dataclasses
 import json
 import math
 
@@ -14,8 +15,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from orbits import cr3bp, spatial, systems, vertical
+from orbits.lindstedt import lindstedt_poincare
 from orbits.plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from orbits.periodic.symmetric import correct_symmetric
+from orbits.vertical_relations import build_vertical_relations
 from reference import EARTH_MOON
 from reference import cr3bp as reference
 
@@ -69,11 +72,32 @@ def test_order_fifteen_closure_below_1e_12_at_0_05(mu, taylor):
     assert orbit.defect < 1e-13
 
 
+def _sine_residual_rounding(model, trials=3):
+    """The rounding scale of the per-order relative sine residual of ``model``: its largest
+    change when the force-expansion coefficients are perturbed by relative 1e-16 at random (the
+    relations build amplifies the rounding of its inputs, by 1e8 or so at order 25)."""
+    rng = np.random.default_rng(1)
+    series, ex = model.series, model.expansion
+    keep = series.rhs_norms > 0.0
+    scale = 0.0
+    for _ in range(trials):
+        perturbed = dataclasses.replace(ex, **{
+            name: getattr(ex, name) * (1.0 + 1e-16 * rng.standard_normal(getattr(ex, name).shape))
+            for name in ("n1", "n2", "n3")})
+        g = build_vertical_relations(perturbed, model.order).g
+        change = lindstedt_poincare(g, model.order).sine_residual - series.sine_residual
+        scale = max(scale, np.max(np.abs(change[keep]) / series.rhs_norms[keep]))
+    return scale
+
+
 @pytest.mark.parametrize("mu", MASS_RATIOS, ids=IDS)
 def test_order_25_builds_and_closes(mu):
     model = vertical.build_vertical_model(mu, 25)
     assert model.warnings == ()
-    assert model.series.relative_sine_residual() < 1e-9
+    # a centre: the sine-secular residual (4e-11 to 2e-9 here, by platform) is no larger than
+    # what the rounding of the inputs makes of it; a reduced equation that is not a centre
+    # leaves a residual far above that scale (tests/test_series.py: above 1e-3)
+    assert model.series.relative_sine_residual() <= 3.0 * _sine_residual_rounding(model)
     assert 0.5 < model.radius_of_convergence < 1.2
     orbit = model.orbit(0.2)
     assert closure(orbit.state, orbit.period, mu) < 2e-12  # DOP853's floor at rtol 1e-13
