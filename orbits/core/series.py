@@ -130,29 +130,38 @@ def _forces(X, W, p, mu, npos):
             W[_D1, k] = X[0, k]
             W[_D2, k] = X[0, k]
             W[_Y, k] = X[1, k]
-        # squares (a a)_k = 2 sum_{j < k/2} a_j a_{k-j} + [k even] a_{k/2}^2
-        s1 = 0.0
-        s2 = 0.0
-        sy = 0.0
-        sz = 0.0
-        for j in range((k + 1) // 2):
-            s1 += W[_D1, j] * W[_D1, k - j]
-            s2 += W[_D2, j] * W[_D2, k - j]
-            sy += W[_Y, j] * W[_Y, k - j]
-        if npos == 3:  # z terms in loops of their own: no branch in the planar loops
-            for j in range((k + 1) // 2):
-                sz += X[2, j] * X[2, k - j]
-        s1 *= 2.0
-        s2 *= 2.0
-        sy *= 2.0
-        sz *= 2.0
-        if k % 2 == 0:
-            h = k // 2
-            s1 += W[_D1, h] * W[_D1, h]
-            s2 += W[_D2, h] * W[_D2, h]
-            sy += W[_Y, h] * W[_Y, h]
+        # squares (a a)_k = 2 a_0 a_k + sum_{0<j<k} a_j a_{k-j} (k >= 1); D1 and D2 share
+        # every coefficient but the zeroth, so their sums share the middle terms
+        if k == 0:
+            s1 = W[_D1, 0] * W[_D1, 0]
+            s2 = W[_D2, 0] * W[_D2, 0]
+            sy = W[_Y, 0] * W[_Y, 0]
+            sz = X[2, 0] * X[2, 0] if npos == 3 else 0.0
+        else:
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
+            for j in range(1, (k + 1) // 2):
+                sx += X[0, j] * X[0, k - j]
+                sy += X[1, j] * X[1, k - j]
             if npos == 3:
-                sz += X[2, h] * X[2, h]
+                for j in range(1, (k + 1) // 2):
+                    sz += X[2, j] * X[2, k - j]
+            sx *= 2.0
+            sy *= 2.0
+            sz *= 2.0
+            if k % 2 == 0:
+                h = k // 2
+                sx += X[0, h] * X[0, h]
+                sy += X[1, h] * X[1, h]
+                if npos == 3:
+                    sz += X[2, h] * X[2, h]
+            xk2 = 2.0 * X[0, k]
+            s1 = sx + W[_D1, 0] * xk2
+            s2 = sx + W[_D2, 0] * xk2
+            sy += 2.0 * W[_Y, 0] * X[1, k]
+            if npos == 3:
+                sz += 2.0 * X[2, 0] * X[2, k]
         W[_S1, k] = s1
         W[_S2, k] = s2
         W[_SY, k] = sy
@@ -248,7 +257,7 @@ def _hessian(X, W, p, mu, npos):
                 a2 += w * W[_U2, k - j] * W[_A2, j]
                 w += 1.5
                 i = k - j
-                q += W[_A1, j] * W[_D1, i] + W[_A2, j] * W[_D2, i]
+                q += W[_H, j] * X[0, i]  # D1_i = D2_i = dx_i for i >= 1
                 pxx += W[_A1, j] * W[_S1, i] + W[_A2, j] * W[_S2, i]
                 oxy += W[_Q, j] * W[_Y, i]
                 if npos == 2:
@@ -383,11 +392,13 @@ def _stm_spatial(X, W, p):
 N_AUX = 24  # scratch rows
 
 
-@njit(**_SERIES_JIT)
+@njit(inline="always", **_SERIES_JIT)
 def cr3bp(X, W, p, mu):
     """The CR3BP field (L4-centred) chosen by the number of rows of ``X``: 4 planar, 20 planar
-    + STM, 6 spatial, 42 spatial + STM (one function, not four: each compiled function costs compile
-    time; the literal ``npos`` still gives each dimension its own specialisation)."""
+    + STM, 6 spatial, 42 spatial + STM (one function, not four: each compiled function costs
+    compile time; the literal ``npos`` still gives each dimension its own specialisation).
+    Inlined into its caller (numba IR): compiled on its own, it and everything it calls were
+    optimised once more as a library of their own."""
     n = X.shape[0]
     if n == 4 or n == 20:
         _forces(X, W, p, mu, 2)

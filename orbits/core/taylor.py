@@ -124,9 +124,10 @@ def _two_sum(a, b):
 
 
 @njit(**JIT)
-def _step_size(X, n, p, scale):
-    """Jorba-Zou step ``(h, rho, |X[:, p]|)`` from the last two coefficients; the norm is NaN
-    or inf when a coefficient is (the max is written so that a NaN propagates)."""
+def _step_size(X, n, p, scale, factor):
+    """Jorba-Zou step ``(h, rho, |X[:, p]|)`` from the last two coefficients, ``h = rho
+    factor`` (``factor = exp(-2 - 0.7 / (p - 1))``); the norm is NaN or inf when a coefficient
+    is (the max is written so that a NaN propagates)."""
     n1 = 0.0
     n2 = 0.0
     for i in range(n):
@@ -138,12 +139,15 @@ def _step_size(X, n, p, scale):
             n2 = a2
     if not math.isfinite(n1):
         n2 = n1
-    rho = math.inf
+    # rho = min((scale / n1)^(1/(p-1)), (scale / n2)^(1/p)) through logarithms: two logs and
+    # one exp instead of two pows
+    log_rho = math.inf
     if n1 > 0.0:
-        rho = (scale / n1) ** (1.0 / (p - 1))
+        log_rho = math.log(scale / n1) / (p - 1)
     if n2 > 0.0:
-        rho = min(rho, (scale / n2) ** (1.0 / p))
-    return rho * math.exp(-2.0 - 0.7 / (p - 1)), rho, n2
+        log_rho = min(log_rho, math.log(scale / n2) / p)
+    rho = math.exp(log_rho)
+    return rho * factor, rho, n2
 
 
 @njit(**JIT)
@@ -172,7 +176,7 @@ def _shift_out(hi, lo, origin, i):
     return s + (e + (lo + origin[1, i]))
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_steps,
            min_radius, y_out, y_move, samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y):
     """Integrate from t = 0 to ``t_end`` (either sign); see the module docstring.
@@ -184,7 +188,8 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
     caller's) into ``y_move``, the states at ``times`` (sorted in the direction of
     integration) into ``samples`` and the first ``ev_max`` kept crossings into ``ev_t`` /
     ``ev_y`` (``ev_max = 0``: no events).  Returns ``(status, t, steps, error_estimate,
-    n_sampled, n_events, max_order)``.
+    n_sampled, n_events, max_order)``.  Inlined into the entry point that fixes the field
+    (:mod:`orbits.core.kernels`), which spares a compile of its own.
     """
     n = y0.shape[0]
     p_max = order_for(min(rtol, atol))
@@ -219,6 +224,11 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
     status = SUCCESS
     direction = 1.0 if t_end >= 0.0 else -1.0
     r2min = min_radius * min_radius
+    # the orders of the two modes once, and the step factor whenever the order changes
+    p_abs = order_for(atol)
+    p_rel = order_for(rtol)
+    p_factor = 0
+    factor = 0.0
     done = t_end == 0.0
     if _distance2(y, comp, origin, pos, mu, npos) < r2min:
         status = COLLISION
@@ -231,16 +241,19 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
         for i in range(n):
             xnorm = max(xnorm, abs(y[i]))
         if rtol * xnorm <= atol:
-            p = order_for(atol)
+            p = p_abs
             scale = 1.0
         else:
-            p = order_for(rtol)
+            p = p_rel
             scale = xnorm
+        if p != p_factor:
+            p_factor = p
+            factor = math.exp(-2.0 - 0.7 / (p - 1))
         order_used = max(order_used, p)
         for i in range(n):
             X[i, 0] = y[i]
         series(X, W, p, mu)
-        h_abs, rho, n2 = _step_size(X, n, p, scale)
+        h_abs, rho, n2 = _step_size(X, n, p, scale, factor)
         if not math.isfinite(n2):
             status = NON_FINITE
             break
