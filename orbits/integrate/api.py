@@ -12,7 +12,7 @@ from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from .limits import (COMPONENTS, DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS, DEFAULT_RTOL,
                      STATUS_MESSAGES, SUCCESS)
-from .results import BatchPropagation, Crossings, Propagation, _make
+from .results import BatchPropagation, Crossings, _propagation
 from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
                          _check_limits, _check_method, _check_mu, _check_times,
                          _check_tolerances, _failure, _state_array, _with_identity)
@@ -70,10 +70,12 @@ def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, 
     if t_eval is not None:
         traj = samples[:, :n].copy() if stm else samples
         stm_traj = samples[:, n:].reshape(-1, n, n).copy() if stm else None
-    return _make(Propagation, (
-        y_out[:n].copy() if stm else y_out, t_end, steps, rejected, nfev, t_eval, traj,
-        y_out[n:].reshape(n, n).copy() if stm else None, stm_traj, SUCCESS,
-        STATUS_MESSAGES[SUCCESS] + note, err, rtol, atol, method, order, move))
+    return _propagation(
+        state=y_out[:n].copy() if stm else y_out, time=t_end, steps=steps, rejected=rejected,
+        evaluations=nfev, times=t_eval, trajectory=traj,
+        stm=y_out[n:].reshape(n, n).copy() if stm else None, stm_trajectory=stm_traj,
+        status=SUCCESS, message=STATUS_MESSAGES[SUCCESS] + note, error_estimate=err, rtol=rtol,
+        atol=atol, method=method, order=order, displacement=move)
 
 
 def propagate(state, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, times=None,

@@ -1,6 +1,5 @@
 """Result objects of the propagation functions (synodic frame, nondimensional)."""
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -166,12 +165,10 @@ class Crossings(Result):
     direction: int
 
 
-_FIELDS = {cls: tuple(f.name for f in dataclasses.fields(cls)) for cls in (Propagation,)}
-
-
-def _make(cls, values):
-    """An instance of the frozen dataclass ``cls`` from all its field values in order, without
-    its generated ``__init__`` (which costs ~8 us for 16 fields, a tenth of a short run)."""
-    obj = object.__new__(cls)
-    obj.__dict__.update(zip(_FIELDS[cls], values))
+def _propagation(**fields):
+    """A :class:`Propagation` from its fields, without the dataclass's generated ``__init__``
+    (which costs several microseconds for 17 fields, a visible part of a short run); every
+    field must be given."""
+    obj = object.__new__(Propagation)
+    obj.__dict__.update(fields)
     return obj
