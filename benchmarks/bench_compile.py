@@ -6,7 +6,9 @@
    (Taylor), ``propagate_stm``, ``propagate_to_event``, the same with ``method="DOP853"`` and
    ``propagate_batch`` for both methods, each on planar and spatial states.  Printed per
    entry point of :mod:`orbits.core.kernels`: the wall time of the calls that compile it and
-   the number of numba functions (specialisations) compiled on the way.
+   the number of numba functions (specialisations) compiled on the way, with the process's
+   CPU time beside the wall time, and the part of it spent in LLVM (numba's ``llvm_lock``
+   event: optimisation and code generation); the rest is numba's own typing and lowering.
 2. warm: a second new process on the cache filled by the first: the import time and the first
    call of each entry point.
 
@@ -44,18 +46,22 @@ calls = [
     ("dop853_batch", lambda: propagate_batch(np.tile(S, (3, 1)), 1.0, MU, stm=True,
                                              method="DOP853")),
 ]
-times, counts = {}, {}
+times, cpu, llvm, counts = {}, {}, {}, {}
 for name, call in calls:
-    with event.install_recorder("numba:compile") as rec:
-        t = time.perf_counter()
+    llvm_s = []
+    with event.install_recorder("numba:compile") as rec, \
+            event.install_timer("numba:llvm_lock", llvm_s.append):
+        t, c = time.perf_counter(), time.process_time()
         call()
-        dt = time.perf_counter() - t
+        dt, dc = time.perf_counter() - t, time.process_time() - c
     n = sum(1 for _, ev in rec.buffer if ev.is_start)
     times[name] = times.get(name, 0.0) + dt
+    cpu[name] = cpu.get(name, 0.0) + dc
+    llvm[name] = llvm.get(name, 0.0) + sum(llvm_s)
     counts[name] = counts.get(name, 0) + n
 print(f"import {t_import:.3f}")
 for name in times:
-    print(f"{name} {times[name]:.3f} {counts[name]}")
+    print(f"{name} {times[name]:.3f} {counts[name]} {cpu[name]:.3f} {llvm[name]:.3f}")
 """
 
 
@@ -71,13 +77,14 @@ def main():
     with tempfile.TemporaryDirectory() as cache:
         cold = _child(cache)
         warm = _child(cache)
-    print(f"{'entry point':14s} {'cold s':>8s} {'compiled':>8s} {'warm first call s':>18s}")
-    total_cold = total_warm = 0.0
+    print(f"{'entry point':14s} {'cold s':>8s} {'(CPU s)':>8s} {'(LLVM s)':>8s} {'compiled':>8s} "
+          f"{'warm first call s':>18s}")
+    total = [0.0] * 4
     for c, w in zip(cold[1:], warm[1:]):
-        total_cold += float(c[1])
-        total_warm += float(w[1])
-        print(f"{c[0]:14s} {float(c[1]):8.2f} {c[2]:>8s} {float(w[1]):18.3f}")
-    print(f"{'all':14s} {total_cold:8.2f} {'':8s} {total_warm:18.3f}")
+        row = (float(c[1]), float(c[3]), float(c[4]), float(w[1]))
+        total = [a + b for a, b in zip(total, row)]
+        print(f"{c[0]:14s} {row[0]:8.2f} {row[1]:8.2f} {row[2]:8.2f} {c[2]:>8s} {row[3]:18.3f}")
+    print(f"{'all':14s} {total[0]:8.2f} {total[1]:8.2f} {total[2]:8.2f} {'':8s} {total[3]:18.3f}")
     print(f"import (cold cache / warm cache): {float(cold[0][1]):.3f} / {float(warm[0][1]):.3f} s")
     print(f"load average at the end {os.getloadavg()}")
 
