@@ -701,12 +701,15 @@ def _data_run_signalled(folder, sig, delay):
                             env=_environment(), start_new_session=True)
     sent = _signal_when(proc, folder, sig, delay)
     out, err = proc.communicate(timeout=120)
+    replaced = 0
     for name in FILES:
         path = os.path.join(folder, name)
         data = open(path, "rb").read()
         if data != old[name]:
             _whole_csv(path)
-    return sent, proc.returncode, err.decode(), glob.glob(os.path.join(folder, ".tmp-*"))
+            replaced += 1
+    return (sent, proc.returncode, err.decode(), glob.glob(os.path.join(folder, ".tmp-*")),
+            replaced == len(FILES))
 
 
 def _interrupted(err):
@@ -722,7 +725,7 @@ def test_signal_during_the_data_write_leaves_previous_files_whole(sig, tmp_path)
     """``orbits data --quick`` signalled the moment its group write starts (a temporary file
     appears): every product is its previous bytes or a whole new file; after SIGINT, exit 130,
     the one line 'interrupted' and no temporary file left (SIGKILL cannot clean up)."""
-    sent, status, err, leftovers = _data_run_signalled(str(tmp_path / "data"), sig, None)
+    sent, status, err, leftovers, _ = _data_run_signalled(str(tmp_path / "data"), sig, None)
     if sig == signal.SIGINT and sent:
         # the write of these small files can end between the last poll and the signal: then
         # the run finished (exit 0) with every file whole, which is as good
@@ -738,10 +741,15 @@ def test_signal_during_the_data_write_leaves_previous_files_whole(sig, tmp_path)
 @pytest.mark.parametrize("delay", [1.0, 1.5, 3.0, 4.5, 6.0])
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
 def test_signal_at_any_moment_of_data_leaves_previous_files_whole(sig, delay, tmp_path):
-    sent, status, err, leftovers = _data_run_signalled(str(tmp_path / "data"), sig, delay)
+    sent, status, err, leftovers, all_new = _data_run_signalled(str(tmp_path / "data"), sig,
+                                                                delay)
     if sig == signal.SIGINT and sent:
-        assert status == 130 and "Traceback" not in err and leftovers == []
-        assert _interrupted(err)
+        assert "Traceback" not in err and leftovers == []
+        # a signal after the group write had replaced every product (the whole run lasts
+        # about 5 s on a fast machine) finds the work done: exit 0, or, once the interpreter's
+        # shutdown has reset the SIGINT handler, death by the signal (the shell's 130)
+        if not (all_new and status in (0, -signal.SIGINT)):
+            assert status == 130 and _interrupted(err)
 
 
 GROUP_WRITE = textwrap.dedent("""
