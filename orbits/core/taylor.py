@@ -46,9 +46,9 @@ growth of rounding errors along the track of a stable orbit (an energy error bec
 drift): measured against heyoka in quadruple precision on L4 orbits (Earth-Moon to Sun-Earth,
 T from 6 to 1400, ``benchmarks/bench_honesty.py``, on two machines), it is 0.4 to 34 times
 the true error (the large ratios on short arcs, where the truncation term dominates and is
-pessimistic; the smallest on T ~ 1400).  It
-does not model exponential growth: on unstable arcs or close approaches the error can be
-larger.  (The earlier estimate, without the ``2 |x|`` term, was 1e-4 to 1.1 times the truth.)
+pessimistic; the smallest on T ~ 1400).  It does not model exponential growth: on unstable
+arcs or close approaches the error can be larger.  (The earlier estimate, without the
+``2 |x|`` term, was 1e-4 to 1.1 times the truth.)
 """
 
 import math
