@@ -75,7 +75,7 @@ def test_order_fifteen_closure_below_1e_12_at_0_05(mu, taylor):
 def _sine_residual_rounding(model, trials=3):
     """The rounding scale of the per-order relative sine residual of ``model``: its largest
     change when the force-expansion coefficients are perturbed by relative 1e-16 at random (the
-    relations build amplifies the rounding of its inputs, by 1e8 or so at order 25)."""
+    relations build amplifies the rounding of its inputs, by 1e6 to 1e8 at order 25)."""
     rng = np.random.default_rng(1)
     series, ex = model.series, model.expansion
     keep = series.rhs_norms > 0.0
@@ -94,7 +94,7 @@ def _sine_residual_rounding(model, trials=3):
 def test_order_25_builds_and_closes(mu):
     model = vertical.build_vertical_model(mu, 25)
     assert model.warnings == ()
-    # a centre: the sine-secular residual (4e-11 to 2e-9 here, by platform) is no larger than
+    # a centre: the sine-secular residual (4e-11 to 2.1e-9 on an AMD EPYC) is no larger than
     # what the rounding of the inputs makes of it; a reduced equation that is not a centre
     # leaves a residual far above that scale (tests/test_series.py: above 1e-3)
     assert model.series.relative_sine_residual() <= 3.0 * _sine_residual_rounding(model)
