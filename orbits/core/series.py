@@ -144,7 +144,7 @@ def _forces(X, W, p, mu, npos):
             for j in range(1, (k + 1) // 2):
                 sx += X[0, j] * X[0, k - j]
                 sy += X[1, j] * X[1, k - j]
-            if npos == 3:
+            if npos == 3:  # z terms in a loop of their own: no branch in the planar loop
                 for j in range(1, (k + 1) // 2):
                     sz += X[2, j] * X[2, k - j]
             sx *= 2.0
