@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 from reference import cr3bp as reference  # noqa: E402
 
 from orbits import continuation as c  # noqa: E402
-from orbits.systems import SYSTEMS  # noqa: E402
+from orbits.model.systems import SYSTEMS  # noqa: E402
 
 MASS_RATIOS = {"earth-moon": 0.012150585609624, "sun-jupiter": SYSTEMS["sun-jupiter"].mass_ratio,
                "saturn-titan": 2.366e-4}

@@ -41,7 +41,7 @@ import warnings
 import numpy as np
 
 import orbits
-from orbits import cr3bp, systems
+from orbits.model import cr3bp, systems
 from orbits.periodic import closure_error, verify_orbit
 
 # the hand-written CR3BP kept once in the tests (tests/reference)

@@ -36,7 +36,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import orbits
-from orbits import cr3bp, systems
+from orbits.model import cr3bp, systems
 from orbits.core import kernels
 from orbits.integrate import propagate, propagate_batch, propagate_stm
 from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS

@@ -6,10 +6,10 @@ Run by hand::
     python benchmarks/bench_series.py --calibrate  # defect against true closure, a grid
 
 Build times: single core (BLAS threads pinned to one before numpy loads), best of several
-repeats of :func:`orbits.series.build_model` after a warm-up (numba compilation or its on-disk
+repeats of :func:`orbits.series.planar.build_model` after a warm-up (numba compilation or its on-disk
 cache load is not timed), split into the stages (force expansion, relations with the reduced
 equation, Lindstedt-Poincare with the slave series).  Side by side in the same run, the
-baseline is the sympy closed-form route at third order (:func:`orbits.symbolic.third_order_relations`,
+baseline is the sympy closed-form route at third order (:func:`orbits.series.symbolic.third_order_relations`,
 then its numeric evaluation), the only other way the package has of computing relations.
 
 Targets (Earth-Moon, tangential master, both families): order 25 under 0.1 s, order 40 under
@@ -17,7 +17,7 @@ Targets (Earth-Moon, tangential master, both families): order 25 under 0.1 s, or
 
 Calibration: for mu in {0.0121505856, 0.001}, both families, orders 3..25 and amplitudes from a
 quarter of the estimated radius of convergence to three times it, the predicted closure
-(:meth:`orbits.series.L4Model.defect`) against the true closure |X(T) - X0| / |X0 - X_L4| of
+(:meth:`orbits.series.planar.L4Model.defect`) against the true closure |X(T) - X0| / |X0 - X_L4| of
 ``orbits.propagate(state, period, mu, rtol=1e-13, atol=1e-13)``; prints the distribution of
 log10(true / predicted) where the true closure is above the integration floor (1e-10), and how
 the thresholds 1e-4 (warning) and 1e-1 (refusal) sort the cases.
@@ -36,13 +36,14 @@ import warnings  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from orbits import cr3bp, symbolic, systems  # noqa: E402
-from orbits.expansion import force_expansion  # noqa: E402
-from orbits.lindstedt import lindstedt_series  # noqa: E402
+from orbits.model import cr3bp, systems  # noqa: E402
+from orbits.series import symbolic
+from orbits.series.expansion import force_expansion  # noqa: E402
+from orbits.series.lindstedt import lindstedt_series  # noqa: E402
 from orbits.plumbing.errors import NumericalFailure  # noqa: E402
-from orbits.relations import build_relations  # noqa: E402
-from orbits.series import build_model  # noqa: E402
-from orbits.verdict import DEFECT_FAILURE, DEFECT_WARNING  # noqa: E402
+from orbits.series.relations import build_relations  # noqa: E402
+from orbits.series.planar import build_model  # noqa: E402
+from orbits.series.verdict import DEFECT_FAILURE, DEFECT_WARNING  # noqa: E402
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
 TARGETS = {25: 0.100, 40: 0.500}

@@ -1,4 +1,4 @@
-"""Benchmark of the vertical-family series model build (orbits.vertical).
+"""Benchmark of the vertical-family series model build (orbits.series.vertical).
 
 Run by hand::
 
@@ -7,9 +7,9 @@ Run by hand::
 Single core (BLAS threads pinned to one before numpy loads), best of several repeats after a
 warm-up (numba compilation or its on-disk cache load is not timed), split into the stages:
 3-D force expansion, vertical relations with the reduced equation, Lindstedt-Poincare (the
-rest of :func:`orbits.vertical.build_vertical_model`: radius estimate, checks, is the
+rest of :func:`orbits.series.vertical.build_vertical_model`: radius estimate, checks, is the
 difference to the total).  Side by side in the same run, the baseline is the sympy closed form
-at third order (:mod:`orbits.symbolic_vertical`), the only other route to the relations.
+at third order (:mod:`orbits.series.symbolic_vertical`), the only other route to the relations.
 
 Target (issue 10): the order-25 build under 0.3 s on one core.  Also printed: the predicted
 closure (the orbit's own defect figure) at z-amplitude 0.05 for each order.
@@ -24,9 +24,11 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import time  # noqa: E402
 import warnings  # noqa: E402
 
-from orbits import spatial, symbolic_vertical, systems  # noqa: E402
-from orbits.lindstedt import lindstedt_poincare  # noqa: E402
-from orbits.vertical import build_vertical_model, build_vertical_relations  # noqa: E402
+from orbits.model import systems  # noqa: E402
+from orbits.series import spatial_expansion  # noqa: E402
+from orbits.series import symbolic_vertical  # noqa: E402
+from orbits.series.lindstedt import lindstedt_poincare  # noqa: E402
+from orbits.series.vertical import build_vertical_model, build_vertical_relations  # noqa: E402
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
 ORDERS = (3, 9, 15, 25, 35)
@@ -50,9 +52,9 @@ def main():
           f" {'defect(0.05)':>13}")
     totals = {}
     for order in ORDERS:
-        exp = spatial.force_expansion(MU, order)
+        exp = spatial_expansion.force_expansion(MU, order)
         rel = build_vertical_relations(exp, order)
-        t_exp = best(lambda: spatial.force_expansion(MU, order))
+        t_exp = best(lambda: spatial_expansion.force_expansion(MU, order))
         t_rel = best(lambda: build_vertical_relations(exp, order))
         t_lp = best(lambda: lindstedt_poincare(rel.g, order))
         totals[order] = best(lambda: build_vertical_model(MU, order))

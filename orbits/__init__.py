@@ -5,7 +5,7 @@ written as polynomials of the master coordinate and its velocity, the motion red
 degree of freedom, and a Lindstedt-Poincare series solves it to any order.  Numba integrators,
 differential correction and continuation verify and extend the series.
 
-Every state is in the synodic barycentric frame, nondimensional (see :mod:`orbits.cr3bp`).
+Every state is in the synodic barycentric frame, nondimensional (see :mod:`orbits.model.cr3bp`).
 The names below are loaded on first use (PEP 562), so ``import orbits`` is cheap and loads
 numba only when an integrator or the series engine is used.
 """
@@ -20,25 +20,25 @@ numba_cache.configure(os.path.dirname(__file__))  # before any module imports nu
 
 # public name -> module that defines it
 _EXPORTS = {
-    "ROUTH_MASS_RATIO": "cr3bp", "jacobi_constant": "cr3bp",
-    "l4_position": "cr3bp", "l4_linearization": "cr3bp", "linear_orbit_state": "cr3bp",
-    "principal_axes": "cr3bp", "principal_to_synodic": "cr3bp", "synodic_to_principal": "cr3bp",
-    "SYSTEMS": "systems", "System": "systems", "get_system": "systems",
-    "closest_approach": "systems",
-    "synodic_to_inertial": "frames", "inertial_to_synodic": "frames",
-    "to_units": "units", "from_units": "units", "state_to_units": "units",
-    "state_from_units": "units",
-    "build_vertical_model": "vertical", "VerticalModel": "vertical",
+    "ROUTH_MASS_RATIO": "model.cr3bp", "jacobi_constant": "model.cr3bp",
+    "l4_position": "model.cr3bp", "l4_linearization": "model.cr3bp", "linear_orbit_state": "model.cr3bp",
+    "principal_axes": "model.cr3bp", "principal_to_synodic": "model.cr3bp", "synodic_to_principal": "model.cr3bp",
+    "SYSTEMS": "model.systems", "System": "model.systems", "get_system": "model.systems",
+    "closest_approach": "model.systems",
+    "synodic_to_inertial": "model.frames", "inertial_to_synodic": "model.frames",
+    "to_units": "model.units", "from_units": "model.units", "state_to_units": "model.units",
+    "state_from_units": "model.units",
+    "build_vertical_model": "series.vertical", "VerticalModel": "series.vertical",
     "propagate_to_event": "integrate",
     "follow_spatial_family": "continuation", "follow_axial_family": "continuation",
     "propagate": "integrate", "propagate_batch": "integrate", "propagate_stm": "integrate",
     "Propagation": "integrate", "BatchPropagation": "integrate",
     "closure_error": "periodic", "correct_orbit": "periodic", "verify_orbit": "periodic",
     "PeriodicOrbit": "periodic", "Stability": "periodic", "Verification": "periodic",
-    "build_model": "series", "L4Model": "series", "SeriesOrbit": "series",
+    "build_model": "series.planar", "L4Model": "series.planar", "SeriesOrbit": "series.planar",
     "follow_family": "continuation", "continue_in_mass_ratio": "continuation",
     "Family": "continuation", "FamilyMember": "continuation",
-    "convergence_sweep": "studies",
+    "convergence_sweep": "products.studies",
 }
 
 __all__ = sorted([*_EXPORTS, "InputError", "NumericalFailure", "__version__"])

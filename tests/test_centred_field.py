@@ -14,7 +14,7 @@ import pytest
 
 from reference import cr3bp as reference
 import orbits
-from orbits import cr3bp, systems
+from orbits.model import cr3bp, systems
 from orbits.core import series
 from orbits.integrate import propagate, propagate_to_event
 

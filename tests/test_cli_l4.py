@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from orbits import cr3bp
+from orbits.model import cr3bp
 from orbits import cli
 from orbits.cli import main
 from reference import EARTH_MOON

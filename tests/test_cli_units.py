@@ -5,7 +5,7 @@ Every expected number is computed here by hand from published constants typed in
 (DE440 GMs of Park et al. 2021, the Moon's mean distance 384400 km, Jupiter's a = 5.20288700 au
 of Standish's Table 1, the IAU au, the Julian year), from closed forms (Kepler's third law, the
 L4 linearisation, Routh's value) or from an integration written here with scipy; rotations to
-the inertial frames are written out here, not taken from orbits.frames.
+the inertial frames are written out here, not taken from orbits.model.frames.
 """
 
 import json

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from orbits import cli, continuation, cr3bp, periodic
+from orbits import cli, continuation, periodic
+from orbits.model import cr3bp
 from orbits.continuation import arclength, events, follow
 from orbits.continuation import mass_ratio as mass_ratio_path
 from orbits.plumbing import files

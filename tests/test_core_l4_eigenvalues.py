@@ -1,4 +1,4 @@
-"""The L4 Hessian eigenvalues and linear frequencies of orbits.cr3bp against mpmath (50 digits).
+"""The L4 Hessian eigenvalues and linear frequencies of orbits.model.cr3bp against mpmath (50 digits).
 
 The tangential eigenvalue is the small root of ``lam^2 - 3 lam + 27 mu (1 - mu) / 4``; written
 as ``1.5 - sqrt(9/4 - 27 mu (1 - mu) / 4)`` it loses about 4 digits at mu = 1e-5.
@@ -7,7 +7,7 @@ as ``1.5 - sqrt(9/4 - 27 mu (1 - mu) / 4)`` it loses about 4 digits at mu = 1e-5
 import mpmath as mp
 import pytest
 
-from orbits import cr3bp, systems
+from orbits.model import cr3bp, systems
 
 MASS_RATIOS = [systems.SYSTEMS["earth-moon"].mass_ratio, systems.SYSTEMS["sun-jupiter"].mass_ratio,
                systems.SYSTEMS["sun-earth"].mass_ratio, 1e-5, 3e-6, 1e-9, 0.03]

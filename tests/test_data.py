@@ -1,4 +1,4 @@
-"""The data products (orbits.data, ``orbits data``): every file written with provenance, the
+"""The data products (orbits.products.data, ``orbits data``): every file written with provenance, the
 third-order coefficients agreeing with the sympy route, family members verified by the
 integrator, series seeds, and interrupted runs leaving no partial files."""
 
@@ -9,10 +9,13 @@ import os
 import numpy as np
 import pytest
 
-from orbits import cli, continuation, cr3bp, data, periodic, studies, symbolic
+from orbits import cli, continuation, periodic
+from orbits.model import cr3bp
+from orbits.products import data, studies
+from orbits.series import symbolic
 from orbits.plumbing import files
 from orbits.plumbing.errors import InputError
-from orbits.series import build_model
+from orbits.series.planar import build_model
 
 from reference import EARTH_MOON
 
@@ -78,7 +81,7 @@ def test_family_tables_seeded_by_the_series_and_verified(products):
             assert float(member["jacobi_constant"]) == cr3bp.jacobi_constant(x0, EARTH_MOON)
 
 
-# every monomial u^i v^j of degree 1 to 3, built here independently of orbits.polynomials
+# every monomial u^i v^j of degree 1 to 3, built here independently of orbits.series.polynomials
 ALL_MONOMIALS = {(i, d - i) for d in (1, 2, 3) for i in range(d + 1)}
 
 
@@ -206,7 +209,7 @@ def test_cli_family_seeds_with_the_series(tmp_path, capsys):
     assert np.linalg.norm(x0 - orbit.state) < 1e-8
 
 
-# ---- the spatial products (orbits.data_spatial) ---------------------------------------------
+# ---- the spatial products (orbits.products.data_spatial) ---------------------------------------------
 
 def test_vertical_convergence_table(products):
     out, _ = products
@@ -221,7 +224,7 @@ def test_vertical_convergence_table(products):
 
 
 def test_vertical_third_order_against_sympy(products):
-    from orbits import symbolic_vertical
+    from orbits.series import symbolic_vertical
 
     out, _ = products
     table = read_table(os.path.join(out, "earth-moon_vertical_third_order.csv"))

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from orbits import cr3bp
-from orbits import polynomials as poly
+from orbits.model import cr3bp
+from orbits.series import polynomials as poly
 from orbits.plumbing.errors import InputError
-from orbits.expansion import effective_potential_expansion, force_expansion
+from orbits.series.expansion import effective_potential_expansion, force_expansion
 from reference import EARTH_MOON
 
 

@@ -1,6 +1,6 @@
 """Frames: synodic <-> inertial, against hand formulas and an integration in the inertial frame.
 
-The references here are independent of orbits.frames: the equations of motion are written out
+The references here are independent of orbits.model.frames: the equations of motion are written out
 in both frames (in the inertial frame the primaries move on circles), integrated with scipy, and
 the STMs come from finite differences of those integrations.
 """
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from orbits import frames
+from orbits.model import frames
 from orbits.plumbing.errors import InputError
 
 MU = 0.012150585609624

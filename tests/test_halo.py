@@ -15,7 +15,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from reference import cr3bp as reference
-from orbits import cr3bp
+from orbits.model import cr3bp
 from orbits.continuation import bifurcation as bif
 from orbits.continuation.axial import follow_reversible_family
 from orbits.continuation.events import MAX_INDEX_CHANGE, resonance_values

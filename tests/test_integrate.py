@@ -15,7 +15,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from orbits import cli, cr3bp, systems
+from orbits import cli
+from orbits.model import cr3bp, systems
 from orbits.plumbing.errors import InputError, NumericalFailure
 from orbits.integrate import (
     COLLISION, MAX_STEPS, NON_FINITE, RTOL_FLOOR, STEP_UNDERFLOW, SUCCESS, BatchPropagation,

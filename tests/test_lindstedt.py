@@ -7,11 +7,11 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
-from orbits import polynomials as poly
+from orbits.series import polynomials as poly
 from orbits.plumbing.errors import InputError
-from orbits.expansion import force_expansion
-from orbits.lindstedt import lindstedt_poincare
-from orbits.relations import build_relations
+from orbits.series.expansion import force_expansion
+from orbits.series.lindstedt import lindstedt_poincare
+from orbits.series.relations import build_relations
 from reference import EARTH_MOON
 
 
@@ -101,8 +101,8 @@ def test_composed_polynomial_follows_the_solution():
     # P(x(tau), w x'(tau)) expanded to eps^N by the kernel against P evaluated directly (numpy's
     # polyval2d) on the series: they differ at eps^(N + 1), so halving eps divides the
     # difference by about 2^(N + 1)
-    from orbits import reduced
-    from orbits.lindstedt import lindstedt_series
+    from orbits.series import reduced
+    from orbits.series.lindstedt import lindstedt_series
 
     order = 7
     g = duffing(order)
@@ -127,7 +127,7 @@ def test_composed_polynomial_follows_the_solution():
 
 def test_complex_and_monomial_entry_points_agree():
     # the L4 reduced equation fed in either basis gives the same low-order series
-    from orbits.lindstedt import lindstedt_series
+    from orbits.series.lindstedt import lindstedt_series
 
     rel = build_relations(force_expansion(EARTH_MOON, 9), "short", 9)
     a = lindstedt_poincare(rel.g, 9)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from orbits import InputError, NumericalFailure, cli, cr3bp, periodic
+from orbits import InputError, NumericalFailure, cli, periodic
+from orbits.model import cr3bp
 from reference import EARTH_MOON
 from reference import cr3bp as reference
 

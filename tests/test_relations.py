@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from orbits import cr3bp
-from orbits import polynomials as poly
+from orbits.model import cr3bp
+from orbits.series import polynomials as poly
 from orbits.plumbing.errors import NumericalFailure
-from orbits.expansion import force_expansion
-from orbits.cr3bp import mode_frequencies
-from orbits.relations import build_relations, invariance_residual
+from orbits.series.expansion import force_expansion
+from orbits.model.cr3bp import mode_frequencies
+from orbits.series.relations import build_relations, invariance_residual
 from reference import EARTH_MOON
 
 
@@ -37,7 +37,7 @@ def test_invariance_on_random_points(mass_ratio, family, master):
     rng = np.random.default_rng(7)
     cases = ((3, (4e-3, 2e-3)), (5, (5e-2, 2.5e-2)))
     if master == "radial" and family == "long":
-        # these relations converge only for much smaller orbits (see orbits.series)
+        # these relations converge only for much smaller orbits (see orbits.series.planar)
         cases = ((3, (2e-3, 1e-3)), (5, (8e-3, 4e-3)))
     for degree, sizes in cases:
         exp = force_expansion(mass_ratio, degree, master)
@@ -136,8 +136,8 @@ def test_exact_resonance_fails():
 
 
 def test_complex_basis_round_trip_and_evaluation():
-    # orbits.reduced against numpy's own monomial evaluation (polyval2d), on random polynomials
-    from orbits import reduced
+    # orbits.series.reduced against numpy's own monomial evaluation (polyval2d), on random polynomials
+    from orbits.series import reduced
 
     rng = np.random.default_rng(3)
     degree, w = 6, 0.37
@@ -157,7 +157,7 @@ def test_high_degree_relations_are_invariant_under_the_exact_flow(family):
     # degree 30, evaluated in the stable basis, against the closed-form CR3BP accelerations:
     # on a circle well inside convergence the invariance defect is rounding, far below the
     # degree-5 relations' truncation defect there
-    from orbits import reduced
+    from orbits.series import reduced
 
     def defect(rel, size):
         w = rel.frequency

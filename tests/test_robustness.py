@@ -688,7 +688,7 @@ def _signal_when(proc, folder, sig, delay):
 
 
 def _data_run_signalled(folder, sig, delay):
-    from orbits.data import FILES
+    from orbits.products.data import FILES
 
     os.makedirs(folder, exist_ok=True)
     old = {}
@@ -866,8 +866,8 @@ def _read_only_install(tmp_path, code):
 
 
 READ_ONLY_IMPORTS = textwrap.dedent("""
-    import orbits, orbits.integrate, orbits.series, orbits.lindstedt, orbits.trivariate
-    import orbits.vertical_relations, orbits.cli.l4, orbits.cli.propagate
+    import orbits, orbits.integrate, orbits.series.planar, orbits.series.lindstedt, orbits.series.trivariate
+    import orbits.series.vertical_relations, orbits.cli.l4, orbits.cli.propagate
     print(orbits.__file__)
     from orbits.cli import main
     raise SystemExit(main(["systems", "--json"]))
@@ -906,12 +906,12 @@ def test_missing_out_directory_is_created_by_both_programs(tmp_path, monkeypatch
     """``orbits data`` and ``linear-modes paper-tables`` treat a missing --out the same way:
     both create it (nested), before the work (the data products are stubbed: the check is of
     the directory handling, not of the products)."""
-    import orbits.data
+    import orbits.products.data
 
     def fake(out_dir, quick, command, executor=None, progress=None):
-        return tuple(str(p) for p in [os.path.join(out_dir, n) for n in orbits.data.FILES])
+        return tuple(str(p) for p in [os.path.join(out_dir, n) for n in orbits.products.data.FILES])
 
-    monkeypatch.setattr(orbits.data, "generate_data", fake)
+    monkeypatch.setattr(orbits.products.data, "generate_data", fake)
     for main, command, folder in ((orbits.cli.main, "data", tmp_path / "a" / "b"),
                                   (linear_modes.cli.main, "paper-tables", tmp_path / "c" / "d")):
         status, out, err, _ = run_in_process(main, [command, "--out", str(folder), "--json"])

@@ -7,10 +7,10 @@ import warnings
 import numpy as np
 import pytest
 
-from orbits import cr3bp
+from orbits.model import cr3bp
 from orbits.plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from orbits.periodic import closure_error, verify_orbit
-from orbits.series import build_model
+from orbits.series.planar import build_model
 from reference import EARTH_MOON
 
 FAMILIES = ["long", "short"]
@@ -57,7 +57,7 @@ def test_state_and_period_against_true_orbit(family):
 @pytest.mark.parametrize("family", FAMILIES)
 def test_jacobi_constant_is_constant_along_the_series_orbit(family):
     # C is an exact integral of the CR3BP: along a good series orbit it may vary only by the
-    # series' own error (closed form of C in orbits.cr3bp, independent of the series)
+    # series' own error (closed form of C in orbits.model.cr3bp, independent of the series)
     model = build_model(EARTH_MOON, family, 15)
     orbit = model.orbit(0.05, samples=16)
     c = cr3bp.jacobi_constant(orbit.trajectory, EARTH_MOON)
@@ -123,7 +123,7 @@ def test_radial_master_agrees_with_tangential_on_the_same_orbit():
 ])
 def test_defect_bounds_the_true_closure(mu, family, order, eps):
     # the a-posteriori figure against an accurate integration of the full equations; the
-    # factor 3 is the calibration's bound (true / predicted < 2.5, orbits.series.DEFECT_WARNING)
+    # factor 3 is the calibration's bound (true / predicted < 2.5, orbits.series.planar.DEFECT_WARNING)
     # and the lower side its 95 % range
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SeriesWarning)
@@ -182,7 +182,7 @@ def test_bad_model_parameters(kwargs, match):
 def test_papers_even_only_reduced_equation_gives_a_worse_period(family):
     # Eq. (42) keeps only even powers of xi'; the odd ones shift w_2 (by 6 % on the long
     # family, 23 % on the short for Earth-Moon) and so the period, against the true orbit
-    from orbits.lindstedt import lindstedt_poincare
+    from orbits.series.lindstedt import lindstedt_poincare
 
     model = build_model(EARTH_MOON, family, 3)
     even = model.relations.g.copy()
@@ -202,7 +202,7 @@ def test_degenerate_mass_ratio_fails_instead_of_nan(mu, family):
 
 
 def test_sine_secular_residual_is_reported_where_it_reaches_the_orbit():
-    # the radial master's relations converge ten times less far (orbits.series); their order-25
+    # the radial master's relations converge ten times less far (orbits.series.planar); their order-25
     # series has a large per-order sine residual at high order, but it weighs on the orbit only
     # near the radius: inside, the orbit closes; outside, it is reported (and the orbit is poor)
     model = build_model(EARTH_MOON, "long", 25, "radial")
@@ -219,8 +219,8 @@ def test_sine_secular_residual_is_reported_where_it_reaches_the_orbit():
 def test_non_centre_reduced_equation_warns_at_build(monkeypatch):
     # a reduced equation with linear damping's nonlinear cousin, u'' = -w^2 u + u^2 u', has no
     # periodic orbits; the build must say so.  Fed in place of the L4 reduced equation.
-    import orbits.series as series_module
-    from orbits.lindstedt import lindstedt_series as real
+    import orbits.series.planar as series_module
+    from orbits.series.lindstedt import lindstedt_series as real
 
     def pumped(coefficients, frequency, order, compose=()):
         c = np.array(coefficients)

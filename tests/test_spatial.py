@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from orbits import cr3bp, expansion, spatial
+from orbits.model import cr3bp, spatial
+from orbits.series import expansion, spatial_expansion, verdict
 from orbits.periodic import symmetric as spatial_correction
 from orbits.plumbing.errors import InputError
 from reference import EARTH_MOON
@@ -64,7 +65,7 @@ def test_l4_jacobian_against_finite_differences_and_frequencies(mass_ratio):
 
 def test_force_expansion_against_field_with_degree_scaling(mass_ratio):
     mu = mass_ratio
-    exp6 = spatial.force_expansion(mu, 6)
+    exp6 = spatial_expansion.force_expansion(mu, 6)
     rot = exp6.rotation
     direction = np.array([0.6, -0.3, 0.74])
     errors = []
@@ -83,7 +84,7 @@ def test_force_expansion_against_field_with_degree_scaling(mass_ratio):
 
 
 def test_force_expansion_parity_and_planar_limit(mass_ratio):
-    exp3 = spatial.force_expansion(mass_ratio, 8)
+    exp3 = spatial_expansion.force_expansion(mass_ratio, 8)
     assert not exp3.n1[:, :, 1::2].any() and not exp3.n2[:, :, 1::2].any()
     assert not exp3.n3[:, :, 0::2].any()
     planar = expansion.force_expansion(mass_ratio, 8)
@@ -111,11 +112,11 @@ def test_bad_input():
     with pytest.raises(InputError, match="shape"):
         spatial.jacobi_constant([1, 2, 3, 4, 5], EARTH_MOON)
     with pytest.raises(InputError, match="Routh"):
-        spatial.force_expansion(0.04, 3)
+        spatial_expansion.force_expansion(0.04, 3)
     with pytest.raises(InputError, match="mass_ratio"):
         spatial.acceleration(np.zeros(6), 0.0)
     with pytest.raises(InputError, match="states and rates"):
-        spatial.equation_defect(np.ones((3, 6)), np.zeros((3, 4)), 1.0, EARTH_MOON)
+        verdict.equation_defect(np.ones((3, 6)), np.zeros((3, 4)), 1.0, EARTH_MOON)
 
 
 def test_equation_defect_predicts_the_closure_error(mass_ratio):
@@ -125,14 +126,14 @@ def test_equation_defect_predicts_the_closure_error(mass_ratio):
     t = period * np.arange(64) / 64
     states = l4(mu) + amp * np.column_stack([0 * t, 0 * t, np.cos(t), 0 * t, 0 * t, -np.sin(t)])
     rates = amp * np.column_stack([0 * t, 0 * t, -np.sin(t), 0 * t, 0 * t, -np.cos(t)])
-    defect = spatial.equation_defect(states, rates, period, mu)
+    defect = verdict.equation_defect(states, rates, period, mu)
     # the residual is the in-plane force of z^2 (3/2 |l| z^2), of size (3/2) a^2: T (3/2) a / sqrt 2
     expected = period * 1.5 * math.sqrt(1 - mu + mu * mu) * amp * math.sqrt(3 / 8)
     assert defect == pytest.approx(expected, rel=0.05)
     planar = states[:, [0, 1, 3, 4]] + [0.01, 0, 0, 0]
     planar_rates = np.array([field(0, [x, y, 0, vx, vy, 0], mu)[[0, 1, 3, 4]]
                              for x, y, vx, vy in planar])
-    assert spatial.equation_defect(planar, planar_rates, period, mu) < 1e-13  # exact rates
+    assert verdict.equation_defect(planar, planar_rates, period, mu) < 1e-13  # exact rates
 
 
 def test_symmetric_correction_from_the_linear_mode(mass_ratio):

@@ -1,4 +1,4 @@
-"""Order-convergence sweeps (orbits.studies): errors falling with order, failed cases as rows,
+"""Order-convergence sweeps (orbits.products.studies): errors falling with order, failed cases as rows,
 the same rows on every executor (serial, spawn process pool, dask LocalCluster), the CSV and
 plot, the CLI contract, the progress bar and atomic writes."""
 
@@ -11,7 +11,9 @@ import os
 import numpy as np
 import pytest
 
-from orbits import cli, periodic, studies, systems
+from orbits import cli, periodic
+from orbits.products import studies
+from orbits.model import systems
 from orbits.plumbing import figures, files, results
 from orbits.plumbing.progress import Progress
 from orbits.plumbing.errors import InputError, NumericalFailure
@@ -63,7 +65,7 @@ def test_errors_fall_with_order(small_sweep):
 
 
 def test_rows_describe_the_series_orbit(small_sweep):
-    from orbits.series import build_model
+    from orbits.series.planar import build_model
     row = small_sweep[(small_sweep["family"] == "short") & (small_sweep["order"] == 5)][0]
     orbit = build_model(EARTH_MOON, "short", 5).orbit(row["amplitude"])
     assert row["period"] == orbit.period and row["jacobi_constant"] == orbit.jacobi_constant
@@ -220,7 +222,7 @@ def test_several_mass_ratios_in_one_sweep():
 
 
 def test_csv_round_trip_and_plot(small_sweep, tmp_path):
-    from orbits import plotting
+    from orbits.plumbing import plotting
     path = tmp_path / "conv.csv"
     studies.write_convergence_csv(small_sweep, path, command="a test", parameters={"x": 1})
     text = path.read_text()
@@ -271,7 +273,7 @@ def test_interrupted_writes_leave_no_partial_files(small_sweep, tmp_path, monkey
     monkeypatch.setattr(files.os, "replace", failing_replace)
     with pytest.raises(OSError, match="simulated"):
         studies.write_convergence_csv(small_sweep, path)
-    from orbits import plotting
+    from orbits.plumbing import plotting
     with pytest.raises(OSError, match="simulated"):
         figures.save_figure(plotting.plot_convergence(small_sweep)[0].figure,
                             tmp_path / "conv.png")
@@ -399,7 +401,7 @@ def test_cli_convergence_unwritable_path(tmp_path, capsys):
 
 
 def test_plot_orbit_draws_the_projections_of_a_spatial_orbit():
-    from orbits import plotting
+    from orbits.plumbing import plotting
     t = np.linspace(0.0, 2.0 * np.pi, 50)
     mu = EARTH_MOON
     l4 = (0.5 - mu, np.sqrt(3.0) / 2.0)

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from orbits import symbolic
-from orbits.expansion import force_expansion
-from orbits.relations import build_relations, homological_matrix
+from orbits.series import symbolic
+from orbits.series.expansion import force_expansion
+from orbits.series.relations import build_relations, homological_matrix
 
 
 @pytest.mark.parametrize("family", ["long", "short"])

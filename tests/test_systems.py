@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from orbits import cr3bp, systems
+from orbits.model import cr3bp, systems
 from orbits.plumbing.errors import InputError
 
 FIELDS = ("mass_ratio", "gm_primary", "gm_secondary", "length_km", "time_s",

@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from reference import cr3bp as reference
-from orbits import cr3bp, systems
+from orbits.model import cr3bp, systems
 from orbits.integrate import (
     DEFAULT_RTOL, NON_FINITE, RTOL_FLOOR, TAYLOR_RTOL_FLOOR, propagate, propagate_batch,
     propagate_stm, propagate_to_event,

@@ -11,9 +11,9 @@ import sys
 import numpy as np
 import pytest
 
-from orbits import units
+from orbits.model import units
 from orbits.plumbing.errors import InputError
-from orbits.systems import SYSTEMS
+from orbits.model.systems import SYSTEMS
 
 AU = 149597870.7
 GM_EM = 398600.435507 + 4902.800118     # DE440 Earth + Moon

@@ -14,11 +14,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from orbits import cr3bp, spatial, systems, vertical
-from orbits.lindstedt import lindstedt_poincare
+from orbits.model import cr3bp, spatial, systems
+from orbits.series import vertical
+from orbits.series.lindstedt import lindstedt_poincare
 from orbits.plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from orbits.periodic.symmetric import correct_symmetric
-from orbits.vertical_relations import build_vertical_relations
+from orbits.series.vertical_relations import build_vertical_relations
 from reference import EARTH_MOON
 from reference import cr3bp as reference
 
@@ -136,7 +137,7 @@ def test_order_one_is_the_linear_vertical_mode(mass_ratio):
 
 
 def test_linear_limit_of_the_period(mass_ratio):
-    from orbits.symbolic_vertical import third_order_numeric
+    from orbits.series.symbolic_vertical import third_order_numeric
 
     w2 = third_order_numeric(mass_ratio, digits=20)["frequency2"]
     model = vertical.build_vertical_model(mass_ratio, 9)
@@ -148,7 +149,7 @@ def test_linear_limit_of_the_period(mass_ratio):
 
 
 def test_third_order_against_the_sympy_closed_form(mass_ratio):
-    from orbits.symbolic_vertical import third_order_numeric
+    from orbits.series.symbolic_vertical import third_order_numeric
 
     ref = third_order_numeric(mass_ratio)
     model = vertical.build_vertical_model(mass_ratio, 3)
@@ -165,7 +166,7 @@ def test_third_order_against_the_sympy_closed_form(mass_ratio):
 
 
 def test_symbolic_sine_secular_term_cancels_by_the_potential():
-    from orbits import symbolic_vertical as sv
+    from orbits.series import symbolic_vertical as sv
 
     expr = sv.third_order_relations()["sine_secular"]
     assert expr != 0  # with independent symbols it does not vanish ...

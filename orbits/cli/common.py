@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import cr3bp, systems, units
+from ..model import cr3bp, systems, units
 from ..plumbing.cli import finite_float
 from ..plumbing.errors import InputError
 
 DEFAULT_SYSTEM = "earth-moon"
-#: Output frames of ``--frame``: name -> origin of :func:`orbits.frames.synodic_to_inertial`
+#: Output frames of ``--frame``: name -> origin of :func:`orbits.model.frames.synodic_to_inertial`
 #: (None: the synodic frame itself).
 FRAMES = {"synodic": None, "inertial": "barycentre", "primary": "primary",
           "secondary": "secondary"}
@@ -39,7 +39,7 @@ def add_mass_ratio(parser):
 
 
 def system_of(args):
-    """The :class:`orbits.systems.System` of ``--system`` (earth-moon by default), or None
+    """The :class:`orbits.model.systems.System` of ``--system`` (earth-moon by default), or None
     with ``--mass-ratio`` (a bare mass ratio has no characteristic length or time)."""
     if getattr(args, "mass_ratio", None) is not None:
         return None
@@ -102,7 +102,7 @@ def add_units(parser):
 
 @dataclass(frozen=True)
 class Units:
-    """The unit system of a command: ``name`` (a key of ``orbits.units.UNIT_SYSTEMS``) and the
+    """The unit system of a command: ``name`` (a key of ``orbits.model.units.UNIT_SYSTEMS``) and the
     ``system`` giving its scales (None only for ``nd``)."""
 
     name: str
@@ -194,7 +194,7 @@ class Frame:
         origin = FRAMES[self.name]
         if origin is None:
             return np.asarray(states, float)
-        from .. import frames
+        from ..model import frames
 
         return frames.synodic_to_inertial(states, times, self.epoch_angle, origin, mass_ratio)
 
@@ -202,7 +202,7 @@ class Frame:
         """A synodic STM Phi(time, time0) in this frame (the same for every origin)."""
         if FRAMES[self.name] is None:
             return np.asarray(stm, float)
-        from .. import frames
+        from ..model import frames
 
         return frames.stm_synodic_to_inertial(stm, time, self.epoch_angle, time0)
 
@@ -232,7 +232,7 @@ def frame_of(args):
 # closest approach, trajectory tables
 # --------------------------------------------------------------------------------------------
 def approach_payload(approach, un, system=None):
-    """JSON of :class:`orbits.systems.ClosestApproach`: per body its name, the minimum distance
+    """JSON of :class:`orbits.model.systems.ClosestApproach`: per body its name, the minimum distance
     and its time in ``un`` units (and nondimensional), the radius when known."""
     out = {}
     for which in ("primary", "secondary"):

@@ -10,7 +10,7 @@ state_error, true_period, build_time, evaluation_time, verification_time (second
 message, warnings; a failed case (amplitude past the series' convergence, correction failure)
 is a row with status 'failed' and NaN errors.  --plot draws log10 error against order, one line
 per amplitude.  --workers N runs the cases on N local processes; from Python,
-orbits.studies.convergence_sweep takes any concurrent.futures.Executor (e.g. dask.distributed
+orbits.products.studies.convergence_sweep takes any concurrent.futures.Executor (e.g. dask.distributed
 Client.get_executor()).  Synodic barycentric frame.
 
 Units: --amplitudes are lengths in --units (like ``orbits l4 --amplitude``).  The CSV stays
@@ -22,7 +22,7 @@ KEY_nd, and 'units' names the units.  Errors are relative (nondimensional) in ev
 
 import os
 
-from .. import cr3bp
+from ..model import cr3bp
 from ..plumbing.cli import (Report, add_json, check_outputs, int_option, number_list)
 from .common import add_mass_ratio, add_units, mass_ratio_of, units_of
 from .l4 import MAX_ORDER
@@ -71,7 +71,7 @@ ROW_QUANTITIES = {"amplitude": "length", "radius_of_convergence": "length",
 def sweep(progress_label, workers, quiet, function, **kwargs):
     """Run ``function(**kwargs, executor=..., progress=...)`` on ``workers`` processes with a
     progress bar on stderr."""
-    from .. import studies
+    from ..products import studies
     from ..plumbing.progress import Progress
 
     with Progress(progress_label, quiet=quiet) as bar:
@@ -82,7 +82,7 @@ def sweep(progress_label, workers, quiet, function, **kwargs):
 
 
 def run(args):
-    from .. import studies
+    from ..products import studies
     from ..plumbing import files, figures
     from ..plumbing.errors import InputError
     from ..plumbing.results import jsonable
@@ -115,7 +115,7 @@ def run(args):
                  amplitudes=amplitudes, correct=args.correct)
     outputs = {args.csv: studies.convergence_csv_text(rows, command, parameters)}
     if args.plot:
-        from ..plotting import plot_convergence
+        from ..plumbing.plotting import plot_convergence
 
         outputs[args.plot] = figures.figure_bytes(plot_convergence(rows)[0].figure, args.plot)
     files.atomic_write_group(outputs)  # the CSV and the plot together or not at all

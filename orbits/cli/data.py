@@ -1,4 +1,4 @@
-"""``orbits data``: regenerate the Earth-Moon reference data products (orbits.data).
+"""``orbits data``: regenerate the Earth-Moon reference data products (orbits.products.data).
 
 The convergence table of both families with the correction against the true orbit, the long-
 and short-period family tables seeded with the series orbit, and the 3rd-order relation and
@@ -23,7 +23,7 @@ def add_arguments(p):
 
 
 def run(args):
-    from .. import data
+    from ..products import data
 
     out = check_out_dir(args.out, "--out", create=True)
     check_out_files(out, data.FILES)  # a directory in the way: refused before the work

@@ -28,11 +28,11 @@ Saturn and Jupiter's eccentricity and librate at larger amplitude.
 
 import math
 
-from .. import cr3bp
+from ..model import cr3bp
 from ..plumbing.cli import Report, add_json, check_outputs, finite_float, int_option
 from ..plumbing.errors import InputError
 from ..integrate.limits import TAYLOR_RTOL_FLOOR, VERIFY_ATOL, VERIFY_RTOL
-from ..verdict import MAX_ORDER, MAX_SAMPLES
+from ..series.verdict import MAX_ORDER, MAX_SAMPLES
 from .common import (add_frame, add_mass_ratio, add_tolerances, add_units, approach_lines,
                      approach_payload, check_csv_needs_samples, command_text, frame_of,
                      mass_ratio_of, system_of, trajectory_csv, units_of)
@@ -99,7 +99,7 @@ def _amplitude_nd(args, un):
 
 def _sampled(args, orbit, mu, un, frame, system, payload):
     """Trajectory, closest approach and CSV of --samples (payload updated; CSV text back)."""
-    from ..systems import closest_approach
+    from ..model.systems import closest_approach
 
     times = orbit.phases / orbit.frequency
     traj = un.state_to(frame.states(orbit.trajectory, times, mu))
@@ -120,7 +120,7 @@ def _sampled(args, orbit, mu, un, frame, system, payload):
 def run(args):
     from ..periodic import verify_orbit
     from ..plumbing.files import atomic_write_group
-    from ..series import build_model
+    from ..series.planar import build_model
 
     mu = mass_ratio_of(args, l4=True)
     un, frame, system = units_of(args), frame_of(args), system_of(args)
@@ -185,7 +185,7 @@ def run(args):
 
 def _figure(args, model, orbit, mu):
     """The orbit drawn over one period (400 phases of the series), as figure bytes."""
-    from ..plotting import plot_orbit
+    from ..plumbing.plotting import plot_orbit
     from ..plumbing.figures import figure_bytes
 
     samples = model.orbit(orbit.amplitude, samples=400).trajectory

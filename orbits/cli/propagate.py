@@ -19,7 +19,7 @@ import argparse
 
 import numpy as np
 
-from .. import cr3bp, spatial
+from ..model import cr3bp, spatial
 from ..plumbing.cli import Report, add_json, check_outputs, finite_float, int_option, number_list
 from ..plumbing.errors import InputError, NumericalFailure
 from .common import (add_frame, add_mass_ratio, add_tolerances, add_units, approach_lines,
@@ -120,7 +120,7 @@ def _propagate(run_one, state, duration, mu, kwargs, radii, guard, un, system):
     first to the larger radius (every step end within it of either body stops), and if it
     stopped near the smaller body outside that body's radius (no impact) again with the smaller
     one, so that every step end inside a body is an impact; the distances between step ends
-    are checked afterwards on the dense output (:func:`orbits.systems.closest_approach`)."""
+    are checked afterwards on the dense output (:func:`orbits.model.systems.closest_approach`)."""
     if radii is None:
         return run_one(state, duration, mu, min_radius=guard, **kwargs)
     bounds = sorted({max(radii), min(radii)}, reverse=True)
@@ -143,7 +143,7 @@ def _propagate(run_one, state, duration, mu, kwargs, radii, guard, un, system):
 def run(args):
     from .. import integrate
     from ..plumbing.files import atomic_write_text
-    from ..systems import closest_approach
+    from ..model.systems import closest_approach
 
     mu = mass_ratio_of(args)
     un, frame, system = units_of(args), frame_of(args), system_of(args)

@@ -18,8 +18,8 @@ def add_arguments(p):
 
 
 def run(args):
-    from .. import cr3bp
-    from ..systems import SYSTEMS
+    from ..model import cr3bp
+    from ..model.systems import SYSTEMS
 
     head = (f"{'name':<15} {'bodies':<16} {'mass ratio':>13} {'length km':>14} "
             f"{'time unit s':>13} {'days':>9} {'synodic d':>11} {'radius1 km':>11} "

@@ -3,7 +3,7 @@ continuation in the mass ratio, and the family CSV.
 
 Frame and units
 ---------------
-Synodic barycentric frame, nondimensional (see :mod:`orbits.cr3bp`): states (x, y, vx, vy),
+Synodic barycentric frame, nondimensional (see :mod:`orbits.model.cr3bp`): states (x, y, vx, vy),
 L4 at (1/2 - mu, sqrt(3)/2), times in synodic units (2 pi per revolution of the primaries).
 
 Modules

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import cr3bp
+from ..model import cr3bp
 from ..plumbing.errors import NumericalFailure
 from .. import periodic
 from ..periodic.conditions import COLLAPSE_FRACTION  # of the previous member's amplitude
@@ -71,7 +71,7 @@ def tangent(orbit, previous=None, away_from=None, flow=None):
 
     Oriented along ``previous`` (the last tangent) or, for the first step, so that X0 moves
     away from the state ``away_from`` (default L4 of the planar problem).  ``flow(state,
-    mass_ratio)`` is the vector field (default the planar :func:`orbits.cr3bp.acceleration`).
+    mass_ratio)`` is the vector field (default the planar :func:`orbits.model.cr3bp.acceleration`).
     """
     n = orbit.state.size
     f = (cr3bp.acceleration if flow is None else flow)(orbit.state, orbit.mass_ratio)

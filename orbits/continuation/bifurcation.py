@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import spatial
+from ..model import spatial
 from ..periodic.spatial import Z_REFLECTION, arclength_condition, combine, newton_spatial, \
     phase_condition, symmetric_phase_condition
 from ..plumbing.errors import NumericalFailure

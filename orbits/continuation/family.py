@@ -1,7 +1,7 @@
 """The results of a family continuation: :class:`FamilyMember`, :class:`Family` (with the
 result protocol: ``to_dict()``, ``plot(ax=None)``, ``csv_text()``) and the family CSV.
 
-Synodic barycentric frame, nondimensional (see :mod:`orbits.cr3bp`): states (x, y, vx, vy),
+Synodic barycentric frame, nondimensional (see :mod:`orbits.model.cr3bp`): states (x, y, vx, vy),
 L4 at (1/2 - mu, sqrt(3)/2), times in synodic units (2 pi per revolution of the primaries).
 """
 
@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import cr3bp
+from ..model import cr3bp
 from ..plumbing import files
 from ..plumbing.results import Result, csv_text, jsonable
 
@@ -51,10 +51,10 @@ def orbit_distances(state, period, mass_ratio, samples=DISTANCE_SAMPLES, rtol=1e
 
     The maximum is over the ``samples`` samples (as :func:`max_distance_from_l4`); the minima
     are refined between samples on the cubic Hermite interpolant of the sampled states
-    (:func:`orbits.systems.closest_approach`), the distances to the body centres at
+    (:func:`orbits.model.systems.closest_approach`), the distances to the body centres at
     (-mu, 0) and (1 - mu, 0).
     """
-    from ..systems import closest_approach
+    from ..model.systems import closest_approach
 
     times, traj = _sampled_orbit(state, period, mass_ratio, samples, rtol, atol)
     far = float(np.max(np.linalg.norm(traj[:, :2] - cr3bp.l4_position(mass_ratio), axis=1)))

@@ -21,7 +21,8 @@ is never entered silently.
 
 import functools
 
-from .. import cr3bp, periodic
+from ..model import cr3bp
+from .. import periodic
 from ..periodic import correct_orbit
 from ..plumbing import checks
 from ..plumbing.errors import ContinuationWarning, InputError
@@ -91,7 +92,7 @@ def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=Non
         Largest allowed change of the Jacobi constant between consecutive members.
     seed_state, seed_period : array_like (4,), float, optional
         Initial guess of the first member (synodic frame); default the linear orbit
-        :func:`orbits.cr3bp.linear_orbit_state` of tangential amplitude ``seed_amplitude`` and
+        :func:`orbits.model.cr3bp.linear_orbit_state` of tangential amplitude ``seed_amplitude`` and
         period ``2 pi / omega``.  Give both or neither.
     seed_amplitude : float
         Tangential amplitude of the default linear seed.

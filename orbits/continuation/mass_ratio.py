@@ -1,6 +1,6 @@
 """Continuation of one periodic orbit in the mass ratio, across Routh's value if asked.
 
-Synodic barycentric frame of each mass ratio, nondimensional (see :mod:`orbits.cr3bp`).
+Synodic barycentric frame of each mass ratio, nondimensional (see :mod:`orbits.model.cr3bp`).
 
 Routh physics
 -------------
@@ -15,7 +15,8 @@ import math
 
 import numpy as np
 
-from .. import cr3bp, periodic
+from ..model import cr3bp
+from .. import periodic
 from ..periodic import PeriodicOrbit, newton_periodic
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
@@ -29,7 +30,7 @@ def frequency_scale(mass_ratio, family):
     """The linear frequency that scales the periods near L4, continuous in mu across Routh's
     value mu_R.
 
-    Below mu_R it is the family's frequency omega(mu) (:func:`orbits.cr3bp.l4_linearization`).  At
+    Below mu_R it is the family's frequency omega(mu) (:func:`orbits.model.cr3bp.l4_linearization`).  At
     and above mu_R the eigenvalues of L4 are a complex quartet ``+-a +-i b`` (roots of
     ``lambda^4 + lambda^2 + 27 mu (1 - mu) / 4``) and the scale is their oscillation frequency
     ``b = sqrt((1 + sqrt(27 mu (1 - mu))) / 4)``.  Both linear frequencies tend to sqrt(1/2) at

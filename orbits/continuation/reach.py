@@ -28,7 +28,8 @@ crossing is located on the family, then the branch point on the planar family
 
 import numpy as np
 
-from .. import cr3bp, integrate
+from ..model import cr3bp
+from .. import integrate
 from ..periodic.symmetric import PHASE_SAMPLES, image_distance, orbit_distance
 
 #: The symmetries watched along a branch.

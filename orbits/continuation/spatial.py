@@ -1,7 +1,7 @@
 """Results of a spatial family continuation: :class:`SpatialMember`, :class:`Bifurcation`,
 :class:`SpatialFamily`, and the CSV in the layout of JPL's three-body periodic-orbit catalogue.
 
-Synodic barycentric frame, nondimensional (see :mod:`orbits.spatial`): states (x, y, z, vx, vy,
+Synodic barycentric frame, nondimensional (see :mod:`orbits.model.spatial`): states (x, y, z, vx, vy,
 vz), L4 at (1/2 - mu, sqrt(3)/2, 0), times in synodic units.
 
 CSV layout
@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import integrate, spatial
+from .. import integrate
+from ..model import spatial
 from ..plumbing import files
 from ..plumbing.results import Result, csv_text, jsonable
 
@@ -46,8 +47,8 @@ def orbit_geometry(state, period, mass_ratio):
     """(z amplitude max |z|, max distance from L4, min distance from either primary, min
     distance from the primary, min distance from the secondary) over one period, from one
     integration sampled :data:`SAMPLES` times; the minima are refined between samples on the
-    cubic Hermite interpolant of the states (:func:`orbits.systems.closest_approach`)."""
-    from ..systems import closest_approach
+    cubic Hermite interpolant of the states (:func:`orbits.model.systems.closest_approach`)."""
+    from ..model.systems import closest_approach
 
     times = np.linspace(0.0, period, SAMPLES)
     traj = np.asarray(integrate.propagate(state, period, mass_ratio, times=times).trajectory)

@@ -2,7 +2,7 @@
 
 Frame and units
 ---------------
-Synodic barycentric frame, nondimensional units (see :mod:`orbits.cr3bp`): primaries of masses
+Synodic barycentric frame, nondimensional units (see :mod:`orbits.model.cr3bp`): primaries of masses
 1 - mu and mu at (-mu, 0, 0) and (1 - mu, 0, 0), time in synodic units (2 pi per revolution
 of the primaries).  A state of length 4 is planar, (x, y, vx, vy); of length 6 spatial,
 (x, y, z, vx, vy, vz); the field is chosen by the length.  Equations::

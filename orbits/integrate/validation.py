@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from .. import cr3bp
+from ..model import cr3bp
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from .limits import _FLOORS, MAX_TOLERANCE, METHODS, STATUS_MESSAGES

@@ -2,14 +2,15 @@
 section) and Jacobi rows, the cancellation-free Jacobi excess they use, and the integration
 noise that sets the convergence floor.
 
-Every state is synodic barycentric and nondimensional (see :mod:`orbits.cr3bp`).
+Every state is synodic barycentric and nondimensional (see :mod:`orbits.model.cr3bp`).
 """
 
 import math
 
 import numpy as np
 
-from .. import cr3bp, integrate
+from ..model import cr3bp
+from .. import integrate
 from ..plumbing.errors import InputError
 
 _EPS = float(np.finfo(float).eps)

@@ -2,7 +2,7 @@
 
 Frame and units
 ---------------
-Every state is synodic barycentric and nondimensional (see :mod:`orbits.cr3bp`): (x, y, vx, vy)
+Every state is synodic barycentric and nondimensional (see :mod:`orbits.model.cr3bp`): (x, y, vx, vy)
 with the primaries at (-mu, 0) and (1 - mu, 0), L4 at (1/2 - mu, sqrt(3)/2); times are in
 synodic units (one revolution of the primaries is 2 pi).
 
@@ -33,7 +33,8 @@ import math
 
 import numpy as np
 
-from .. import cr3bp, integrate
+from ..model import cr3bp
+from .. import integrate
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from ..plumbing.results import Result
@@ -154,7 +155,7 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
     ----------
     state : array_like (4,)
         Initial guess (x, y, vx, vy), synodic barycentric frame, nondimensional; e.g.
-        :func:`orbits.cr3bp.linear_orbit_state`.
+        :func:`orbits.model.cr3bp.linear_orbit_state`.
     period : float
         Guess of the period (synodic time units); with ``fix='period'`` the period kept.
     mass_ratio : float

@@ -1,6 +1,6 @@
 """Periodic orbits with a reversing symmetry of the CR3BP: the xz-plane or the x-axis.
 
-Frame and units as in :mod:`orbits.spatial` (synodic barycentric, nondimensional).
+Frame and units as in :mod:`orbits.model.spatial` (synodic barycentric, nondimensional).
 
 The two reversing symmetries (with time reversal, see
 :func:`orbits.periodic.symmetric.image_distance`)::
@@ -25,7 +25,8 @@ solved (the stability indices then need no reversibility identity).
 
 import numpy as np
 
-from .. import integrate, spatial
+from .. import integrate
+from ..model import spatial
 from ..plumbing.errors import InputError
 
 #: The components of a 6-state that vanish on the fixed set of each reversing symmetry.

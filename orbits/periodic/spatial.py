@@ -1,7 +1,7 @@
 """Periodic orbits of the spatial CR3BP: a general Newton correction (the 6x6 monodromy
 stability is in :mod:`orbits.periodic.spatial_stability`).
 
-Frame and units as in :mod:`orbits.spatial` (synodic barycentric, nondimensional; states
+Frame and units as in :mod:`orbits.model.spatial` (synodic barycentric, nondimensional; states
 (x, y, z, vx, vy, vz); time in synodic units).
 
 Correction
@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from .. import cr3bp, integrate, spatial
+from ..model import cr3bp, spatial
+from .. import integrate
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from ..plumbing.results import Result

@@ -15,12 +15,12 @@ import math
 
 import numpy as np
 
-from .. import cr3bp
+from ..model import cr3bp
 from ..integrate import propagate, propagate_stm
 from ..plumbing.checks import check_integer, check_number, check_positive
 from ..plumbing.errors import NumericalFailure
 from ..plumbing.results import Result
-from ..spatial import acceleration, check_spatial_states, l4_state
+from ..model.spatial import acceleration, check_spatial_states, l4_state
 
 from .spatial import Z_REFLECTION  # S X(t + T/2) = X(t) on the vertical family
 

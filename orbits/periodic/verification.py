@@ -1,14 +1,15 @@
 """Verification of an approximate periodic orbit (e.g. from the series): its closure over one
 period and, with a correction, its period and state errors against the true orbit.
 
-Every state is synodic barycentric and nondimensional (see :mod:`orbits.cr3bp`).
+Every state is synodic barycentric and nondimensional (see :mod:`orbits.model.cr3bp`).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .. import cr3bp, integrate, spatial
+from ..model import cr3bp, spatial
+from .. import integrate
 from ..integrate.limits import VERIFY_ATOL, VERIFY_RTOL
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure

@@ -1,6 +1,6 @@
 """Closed-form third-order relations and reduced equation with sympy.
 
-The same invariance conditions as :mod:`orbits.relations`, solved symbolically to degree 3 in
+The same invariance conditions as :mod:`orbits.series.relations`, solved symbolically to degree 3 in
 terms of the stiffnesses ``k1, k2``, the mode frequency ``w`` (a root of
 ``(w^2 - k1)(w^2 - k2) = 4 w^2``) and the force coefficients of the paper's Eq. (40):
 ``N1 = sum alpha_ij xi^i eta^j``, ``N2 = sum beta_ij xi^i eta^j`` (i + j = 2, 3).  This is an
@@ -12,8 +12,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-from .cr3bp import check_family, mode_frequencies, slave_ratio
-from .plumbing.errors import InputError
+from ..model.cr3bp import check_family, mode_frequencies, slave_ratio
+from ..plumbing.errors import InputError
 
 U, V = sp.symbols("u v")
 K1, K2, W, A = sp.symbols("k1 k2 omega a")

@@ -2,8 +2,8 @@
 
 :func:`build_model` runs the chain once for a (mass ratio, family, order, master axis)::
 
-    force expansion (orbits.expansion) -> invariant relations F1, F2 (orbits.relations)
-    -> reduced equation g (orbits.reduced) -> Lindstedt-Poincare series (orbits.lindstedt)
+    force expansion (orbits.series.expansion) -> invariant relations F1, F2 (orbits.series.relations)
+    -> reduced equation g (orbits.series.reduced) -> Lindstedt-Poincare series (orbits.series.lindstedt)
     -> model
 
 and the returned :class:`L4Model` evaluates orbits for any amplitude without rebuilding.
@@ -37,14 +37,15 @@ import warnings as _warnings
 
 import numpy as np
 
-from . import cr3bp
-from .plumbing.checks import check_finite, check_positive
-from .plumbing.errors import NumericalFailure, SeriesWarning
+from ..model import cr3bp
+from ..plumbing.checks import check_finite, check_positive
+from ..plumbing.errors import NumericalFailure, SeriesWarning
 from .expansion import ForceExpansion, force_expansion
 from .lindstedt import LindstedtSeries, lindstedt_series
 from .relations import Relations, build_relations
 from .vertical import build_vertical_model
-from .verdict import SeriesModel, SeriesOrbit, check_samples, build_warnings, check_order, estimate_radius
+from .verdict import (SeriesModel, SeriesOrbit, build_warnings, check_order, check_samples,
+                      equation_defect, estimate_radius)
 
 @dataclass(frozen=True)
 class L4Model(SeriesModel):
@@ -175,24 +176,15 @@ def _predicted_closure(model, eps):
     tau = 2.0 * math.pi * np.arange(count) / count
     with np.errstate(over="ignore", invalid="ignore"):
         state, rates = model._principal_state(eps, tau, rates=True)
-        field_ = _principal_field(state, model.mass_ratio, model.expansion.rotation)
-        residual = w * rates - field_
-        size = np.linalg.norm(state[0])
-        value = (2.0 * math.pi / w) * math.sqrt(np.mean(np.sum(residual ** 2, axis=1))) / size
-    return float(value) if np.isfinite(value) else math.inf
-
-
-def _principal_field(state, mu, rotation):
-    """d/dt (xi, eta, xi', eta') of the exact planar CR3BP in the principal-axis frame."""
-    pos = state[:, :2] @ rotation.T + cr3bp.l4_position(mu)
-    x, y = pos[:, 0], pos[:, 1]
-    r1c = ((x + mu) ** 2 + y * y) ** 1.5
-    r2c = ((x - 1.0 + mu) ** 2 + y * y) ** 1.5
-    grad = np.stack([x - (1.0 - mu) * (x + mu) / r1c - mu * (x - 1.0 + mu) / r2c,
-                     y - (1.0 - mu) * y / r1c - mu * y / r2c], axis=-1) @ rotation
-    # a constant rotation keeps the Coriolis term's form: xi'' = 2 eta' + dOmega/dxi, ...
-    return np.stack([state[:, 2], state[:, 3], grad[:, 0] + 2.0 * state[:, 3],
-                     grad[:, 1] - 2.0 * state[:, 2]], axis=-1)
+        if not (np.all(np.isfinite(state)) and np.all(np.isfinite(rates))):
+            return math.inf
+        # rates are vectors: rotated to the synodic frame, not shifted to L4
+        rot = model.expansion.rotation
+        synodic_rates = np.concatenate([w * rates[:, :2] @ rot.T, w * rates[:, 2:] @ rot.T],
+                                       axis=-1)
+        synodic = cr3bp.principal_to_synodic(state, model.mass_ratio, model.master)
+        value = equation_defect(synodic, synodic_rates, 2.0 * math.pi / w, model.mass_ratio)
+    return value if math.isfinite(value) else math.inf
 
 
 def build_model(mass_ratio, family="long", order=9, master="tangential"):
@@ -204,9 +196,9 @@ def build_model(mass_ratio, family="long", order=9, master="tangential"):
         0 < mu < Routh's value 0.0385209.
     family : {'long', 'short', 'vertical'}
         Long- or short-period planar family of L4, or the vertical (out-of-plane) family,
-        whose model is :func:`orbits.vertical.build_vertical_model` (master z, 6-states).
+        whose model is :func:`orbits.series.vertical.build_vertical_model` (master z, 6-states).
     order : int
-        1 <= N <= 60 (:data:`orbits.verdict.MAX_ORDER`): relations and reduced equation to
+        1 <= N <= 60 (:data:`orbits.series.verdict.MAX_ORDER`): relations and reduced equation to
         total degree N, series to eps^N.
     master : {'tangential', 'radial'}
         Principal axis used as the master coordinate of a planar family (default tangential;
@@ -214,14 +206,14 @@ def build_model(mass_ratio, family="long", order=9, master="tangential"):
 
     Returns
     -------
-    L4Model or orbits.vertical.VerticalModel
+    L4Model or orbits.series.vertical.VerticalModel
 
     Raises
     ------
     InputError
         Bad parameters.
     NumericalFailure
-        Internal resonance (see :func:`orbits.relations.build_relations`), overflow.
+        Internal resonance (see :func:`orbits.series.relations.build_relations`), overflow.
 
     Examples
     --------

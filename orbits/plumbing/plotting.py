@@ -1,12 +1,12 @@
 """Figures of the order-convergence studies (matplotlib imported only when drawing).
 
-Every plot is in the synodic barycentric frame, nondimensional units (see :mod:`orbits.cr3bp`).
+Every plot is in the synodic barycentric frame, nondimensional units (see :mod:`orbits.model.cr3bp`).
 """
 
 import numpy as np
 
-from .plumbing.errors import InputError
-from .plumbing.figures import new_axes
+from .errors import InputError
+from .figures import new_axes
 
 
 def plot_convergence(rows, ax=None):
@@ -19,8 +19,8 @@ def plot_convergence(rows, ax=None):
 
     Parameters
     ----------
-    rows : ndarray of orbits.studies.ROW_DTYPE
-        As returned by :func:`orbits.studies.convergence_sweep`.
+    rows : ndarray of orbits.products.studies.ROW_DTYPE
+        As returned by :func:`orbits.products.studies.convergence_sweep`.
     ax : sequence of matplotlib Axes, optional
         One Axes per panel; a new figure (Agg canvas, no pyplot) when None.
 

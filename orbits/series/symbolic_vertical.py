@@ -1,6 +1,6 @@
 """Closed-form third-order vertical relations, reduced equation and series with sympy.
 
-An independent route to the numbers of :mod:`orbits.vertical` at degree 3, written by hand from
+An independent route to the numbers of :mod:`orbits.series.vertical` at degree 3, written by hand from
 the potential rather than from the engine's expansion.
 
 Forces.  With ``l`` the synodic position vector of L4 (from the barycentre) and ``d`` the
@@ -18,7 +18,7 @@ summed over the primaries with
 zeta, and enter the relations at degree >= 4 only.)
 
 Relations at degree 2 (``P_i = a_i s^2 + b_i s v + c_i v^2``, ``(s, v) = (zeta, zeta')``) solve the
-invariance conditions of :mod:`orbits.vertical` with ``g = -s``; then
+invariance conditions of :mod:`orbits.series.vertical` with ``g = -s``; then
 ``g3 = s (gamma1 P1 + gamma2 P2) + gamma3 s^3``.  Writing ``g3 = sum c_ij s^i v^j``, the
 Lindstedt-Poincare series with ``z = eps cos tau + eps^3 z3(tau)`` gives::
 
@@ -48,8 +48,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import cr3bp
-from .plumbing.checks import check_integer
+from ..model import cr3bp
+from ..plumbing.checks import check_integer
 
 S, V, EPS, TAU = sp.symbols("s v epsilon tau")
 K1, K2, ALPHA, BETA, GAMMA1, GAMMA2, GAMMA3 = sp.symbols(
@@ -100,7 +100,7 @@ def force_coefficients(mass_ratio, digits=30):
     """Values of k1, k2, alpha, beta, gamma1..3 from derivatives of Omega at L4 (sympy).
 
     Derived here by differentiating ``Omega(x, y, z)`` symbolically and evaluating at L4 in
-    ``digits``-digit arithmetic, independently of :mod:`orbits.spatial`'s Legendre recursion:
+    ``digits``-digit arithmetic, independently of :mod:`orbits.model.spatial`'s Legendre recursion:
     ``alpha = (1/2) e1 . grad(Omega_zz)``, ``gamma1 = e1 . grad(Omega_zz)``,
     ``gamma3 = Omega_zzzz / 6``, ``k1 = -e1 . H e1`` with e1, e2 the principal axes.
     """

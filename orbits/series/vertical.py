@@ -38,12 +38,12 @@ Amplitude ``eps`` is the first-harmonic amplitude of z (nondimensional length); 
 ``tau = w t`` is zero at the maximum of that harmonic; order N means relations and reduced
 equation to total degree N and the series to eps^N, as for the planar families.
 
-Pipeline: :func:`orbits.spatial.force_expansion` (3-D forces in (xi, eta, zeta)) ->
-:func:`orbits.vertical_relations.build_vertical_relations` (P1..P4 and g) ->
-:func:`orbits.lindstedt.lindstedt_poincare` (z(tau; eps), w(eps)).  The in-plane state of an
+Pipeline: :func:`orbits.series.spatial_expansion.force_expansion` (3-D forces in (xi, eta, zeta)) ->
+:func:`orbits.series.vertical_relations.build_vertical_relations` (P1..P4 and g) ->
+:func:`orbits.series.lindstedt.lindstedt_poincare` (z(tau; eps), w(eps)).  The in-plane state of an
 orbit is the relations evaluated at the series' (z, z'), not re-expanded in eps.  The sympy
 closed form at third order, and how it compares with Qian et al. 2017, is in
-:mod:`orbits.symbolic_vertical`.
+:mod:`orbits.series.symbolic_vertical`.
 """
 
 from dataclasses import dataclass, field
@@ -51,13 +51,15 @@ import math
 
 import numpy as np
 
-from . import cr3bp, spatial
+from ..model import cr3bp, spatial
 from . import polynomials as poly
 from .lindstedt import LindstedtSeries, lindstedt_poincare
-from .plumbing.checks import check_finite, check_positive
-from .plumbing.errors import NumericalFailure, SeriesWarning
-from .plumbing.results import issue_warnings
-from .verdict import SeriesModel, SeriesOrbit, check_samples, build_warnings, check_order, estimate_radius
+from ..plumbing.checks import check_finite, check_positive
+from ..plumbing.errors import NumericalFailure, SeriesWarning
+from ..plumbing.results import issue_warnings
+from .spatial_expansion import SpatialForceExpansion, force_expansion
+from .verdict import (SeriesModel, SeriesOrbit, build_warnings, check_order, check_samples,
+                      equation_defect, estimate_radius)
 from .vertical_relations import VerticalRelations, build_vertical_relations, invariance_residual
 
 __all__ = ["VerticalModel", "VerticalRelations", "build_vertical_model",
@@ -67,7 +69,7 @@ __all__ = ["VerticalModel", "VerticalRelations", "build_vertical_model",
 class VerticalModel(SeriesModel):
     """A built series model of the vertical family; see :func:`build_vertical_model`.
 
-    Same interface as :class:`orbits.series.L4Model`.  ``master`` is ``'z'`` (the master
+    Same interface as :class:`orbits.series.planar.L4Model`.  ``master`` is ``'z'`` (the master
     coordinate); the in-plane principal frame has the tangential axis as xi.
 
     Attributes
@@ -94,7 +96,7 @@ class VerticalModel(SeriesModel):
     family: str
     order: int
     master: str
-    expansion: spatial.SpatialForceExpansion = field(repr=False)
+    expansion: SpatialForceExpansion = field(repr=False)
     relations: VerticalRelations = field(repr=False)
     series: LindstedtSeries = field(repr=False)
     radius_of_convergence: float
@@ -136,7 +138,7 @@ class VerticalModel(SeriesModel):
 
     def defect(self, amplitude):
         """Predicted closure error of the series orbit at eps (see
-        :func:`orbits.spatial.equation_defect`), sampled on max(64, 4N + 8) phases."""
+        :func:`orbits.series.verdict.equation_defect`), sampled on max(64, 4N + 8) phases."""
         eps = check_positive("amplitude", amplitude)
         w = self.series.frequency(eps)
         if not w > 0.0:
@@ -150,7 +152,7 @@ class VerticalModel(SeriesModel):
             # rates are vectors: rotate them, do not shift them to L4
             rates = spatial.principal_to_synodic(rates, self.mass_ratio) - spatial.l4_state(
                 self.mass_ratio)
-            return spatial.equation_defect(synodic, rates, 2.0 * math.pi / w, self.mass_ratio)
+            return equation_defect(synodic, rates, 2.0 * math.pi / w, self.mass_ratio)
 
     def orbit(self, amplitude, samples=0):
         """The orbit at amplitude eps: period, state at phase 0, Jacobi constant, samples.
@@ -215,7 +217,7 @@ def build_vertical_model(mass_ratio, order=9):
     """
     mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
     order = check_order(order)
-    expansion = spatial.force_expansion(mu, order)
+    expansion = force_expansion(mu, order)
     relations = build_vertical_relations(expansion, order)
     series = lindstedt_poincare(relations.g, order)
     if not (np.all(np.isfinite(series.cos)) and np.all(np.isfinite(series.sin))

@@ -1,14 +1,14 @@
 """The spatial data products of ``orbits data`` (issues 10 and 11), computed for
-:func:`orbits.data.generate_data`, which writes them with the planar ones as one group.
+:func:`orbits.products.data.generate_data`, which writes them with the planar ones as one group.
 
 ``earth-moon_vertical_convergence.csv``
-    Order-convergence table of the vertical series (:func:`orbits.studies.convergence_sweep`
+    Order-convergence table of the vertical series (:func:`orbits.products.studies.convergence_sweep`
     with the correction against the true orbit).
 ``earth-moon_vertical_third_order.csv``
     The degree-<=3 coefficients of the vertical relations ``xi, eta, xi', eta' = P1..P4(zeta,
     zeta')`` and of the reduced equation ``zeta'' = g(zeta, zeta')`` from the numeric engine
-    (:mod:`orbits.vertical_relations`) beside the sympy closed forms
-    (:func:`orbits.symbolic_vertical.third_order_numeric`).
+    (:mod:`orbits.series.vertical_relations`) beside the sympy closed forms
+    (:func:`orbits.series.symbolic_vertical.third_order_numeric`).
 ``earth-moon_vertical_family.csv``, ``earth-moon_axial_family.csv``
     The vertical family from its series orbit, continued through its branch point, and the
     axial family emanating from that branch point (:func:`orbits.continuation.switch_branch`,
@@ -23,9 +23,10 @@
 import csv
 import io
 
-from . import continuation, studies
-from .plumbing import files
-from .polynomials import monomials
+from .. import continuation
+from . import studies
+from ..plumbing import files
+from ..series.polynomials import monomials
 
 #: The axial family's data product (``earth-moon_vertical-branch_family.csv`` before).
 AXIAL_FILE = "earth-moon_axial_family.csv"
@@ -35,8 +36,8 @@ _RELATIONS = ("P1 (xi)", "P2 (eta)", "P3 (xi')", "P4 (eta')")
 
 def vertical_third_order_text(mass_ratio, command, parameters):
     """CSV text of the third-order vertical coefficients, numeric engine beside sympy."""
-    from .symbolic_vertical import third_order_numeric  # sympy only here
-    from .vertical import build_vertical_model
+    from ..series.symbolic_vertical import third_order_numeric  # sympy only here
+    from ..series.vertical import build_vertical_model
 
     rel = build_vertical_model(mass_ratio, 3).relations
     sym = third_order_numeric(mass_ratio)
@@ -48,13 +49,13 @@ def vertical_third_order_text(mass_ratio, command, parameters):
                 rows.append([name, i, j, repr(value), repr(check), repr(value - check)])
     buf = io.StringIO()
     for line in files.provenance_header(
-            "3rd-order vertical relations and reduced equation of L4 (orbits.data)", command,
+            "3rd-order vertical relations and reduced equation of L4 (orbits.products.data)", command,
             parameters,
             [f"mass_ratio={mass_ratio!r}; s = zeta = z, v = zeta' (synodic time); xi, eta on "
-             "the principal axes at L4 (orbits.spatial, tangential master axis)",
+             "the principal axes at L4 (orbits.model.spatial, tangential master axis)",
              "relation Pk: coordinate = sum c s^i v^j; g: zeta'' = sum c s^i v^j",
-             "coefficient: numeric engine (orbits.vertical_relations); sympy: closed forms of "
-             "orbits.symbolic_vertical.third_order_numeric; difference = coefficient - sympy"]):
+             "coefficient: numeric engine (orbits.series.vertical_relations); sympy: closed forms of "
+             "orbits.series.symbolic_vertical.third_order_numeric; difference = coefficient - sympy"]):
         buf.write(line + "\n")
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(VERTICAL_THIRD_ORDER_COLUMNS)
@@ -80,7 +81,7 @@ def spatial_families(mass_ratio, params, progress=None):
         progress=progress)
     points = [k for k, b in enumerate(vertical.bifurcations) if b.q == 1]
     if not points:
-        from .plumbing.errors import NumericalFailure
+        from ..plumbing.errors import NumericalFailure
         raise NumericalFailure(f"the vertical family has no branch point in "
                                f"{len(vertical.members)} members ({vertical.stop_reason})")
     branch = continuation.switch_branch(vertical, points[0], step=params["branch_step"],

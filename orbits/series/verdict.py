@@ -2,7 +2,7 @@
 
 Every series orbit carries an a-posteriori error figure of its own, its predicted closure error
 (the defect of the series orbit in the full equations of motion, see
-:meth:`orbits.series.L4Model.defect`); it decides whether the orbit is returned, returned with
+:meth:`orbits.series.planar.L4Model.defect`); it decides whether the orbit is returned, returned with
 a warning, or refused.  The radius-of-convergence estimate is reported beside it, for
 information: as a verdict it refused good orbits and let useless ones through.
 """
@@ -12,9 +12,10 @@ import math
 
 import numpy as np
 
-from .plumbing.checks import check_integer, check_positive
-from .plumbing.errors import InputError, NumericalFailure
-from .plumbing.results import Result
+from ..model import spatial
+from ..plumbing.checks import check_finite, check_integer, check_positive
+from ..plumbing.errors import InputError, NumericalFailure
+from ..plumbing.results import Result
 
 #: Predicted closure error (see :meth:`L4Model.defect`) above which an orbit carries a warning.
 #: Calibration (``python benchmarks/bench_series.py --calibrate``: mu in {0.0121505856, 0.001},
@@ -30,7 +31,7 @@ DEFECT_WARNING = 1e-4
 #: orbits kept (with a warning) closed to 0.31 at worst; a threshold of 0.1 would have refused
 #: 17 orbits closing better than 0.1.
 DEFECT_FAILURE = 1.0
-#: Share of the amplitude (see :meth:`orbits.lindstedt.LindstedtSeries.sine_defect`) above
+#: Share of the amplitude (see :meth:`orbits.series.lindstedt.LindstedtSeries.sine_defect`) above
 #: which the sine-secular residual is reported.
 SINE_DEFECT_WARNING = 1e-8
 #: Highest order built.  Time grows like order^5 (0.6-0.9 s at 60, 10 s and 260 MB at 100 on
@@ -80,11 +81,11 @@ class SeriesOrbit(Result):
     defect: float = math.nan
 
     def plot(self, mass_ratio, ax=None):
-        """Draw the sampled orbit with L4 and the primaries (:func:`orbits.plotting.plot_orbit`;
+        """Draw the sampled orbit with L4 and the primaries (:func:`orbits.plumbing.plotting.plot_orbit`;
         the orbit must have been evaluated with ``samples``); returns the Axes."""
         if self.trajectory is None:
             raise InputError("plot needs a sampled orbit: evaluate it with samples > 0")
-        from .plotting import plot_orbit
+        from ..plumbing.plotting import plot_orbit
 
         return plot_orbit(self.trajectory, mass_ratio, ax=ax, label=f"eps = {self.amplitude:g}")
 
@@ -94,8 +95,8 @@ MAX_SAMPLES = 1_000_000
 
 
 class SeriesModel:
-    """Methods shared by the built series models (:class:`orbits.series.L4Model`,
-    :class:`orbits.vertical.VerticalModel`): they need ``series``, ``family``, ``defect``,
+    """Methods shared by the built series models (:class:`orbits.series.planar.L4Model`,
+    :class:`orbits.series.vertical.VerticalModel`): they need ``series``, ``family``, ``defect``,
     ``warnings``, ``order`` and ``radius_of_convergence``."""
 
     def check_amplitude(self, amplitude):
@@ -154,7 +155,7 @@ def amplitude_verdict(model, amplitude, name):
 
     Parameters
     ----------
-    model : orbits.series.L4Model or orbits.vertical.VerticalModel
+    model : orbits.series.planar.L4Model or orbits.series.vertical.VerticalModel
         Needs ``series``, ``defect(eps)``, ``warnings``, ``order`` and
         ``radius_of_convergence``.
     amplitude : float
@@ -214,3 +215,51 @@ def estimate_radius(norms):
         upper[-2:] = True
     slope = np.polyfit(ks[upper], vals[upper], 1)[0]
     return float(np.exp(-slope)) if slope > 0.0 else math.inf
+
+
+def equation_defect(states, rates, period, mass_ratio):
+    """Predicted closure error of an approximate periodic orbit from its equation defect.
+
+    An approximate orbit X(t), exactly periodic with period T, misses the CR3BP equations by
+    ``r(t) = dX/dt - f(X)``; the true flow from X(0) then closes with error
+    ``e(T) = -int_0^T Phi(T, t) r(t) dt``, so the figure (in the units of the relative closure
+    error ``|X(T) - X0| / |X0 - X_L4|``, the definition of :meth:`orbits.series.planar.L4Model.defect`)
+    is::
+
+        T * rms_k |r(t_k)| / |X(t_0) - X_L4|
+
+    over equally spaced samples t_k, t_0 = 0.  Cheap (no integration) and, while the orbit is
+    not strongly unstable, of the size of the closure error.
+
+    Parameters
+    ----------
+    states : array_like (n, 4) or (n, 6)
+        Planar (x, y, vx, vy) or spatial (x, y, z, vx, vy, vz) synodic states at equally spaced
+        times over one period, the first at t = 0.
+    rates : array_like, same shape
+        Their time derivatives according to the approximation (synodic time units).
+    period : float
+        T (synodic time units).
+    mass_ratio : float
+
+    Returns
+    -------
+    float
+    """
+    s = check_finite("states", states)
+    r = check_finite("rates", rates)
+    period = check_positive("period", period)
+    if s.ndim != 2 or s.shape[-1] not in (4, 6) or r.shape != s.shape:
+        raise InputError(f"states and rates must both have shape (n, 4) or (n, 6), got "
+                         f"{s.shape} and {r.shape}")
+    if s.shape[-1] == 4:
+        zero = np.zeros((len(s), 1))
+        full = np.hstack([s[:, :2], zero, s[:, 2:], zero])
+        f = spatial.acceleration(full, mass_ratio)[:, [0, 1, 3, 4]]
+        size = np.linalg.norm(full[0] - spatial.l4_state(mass_ratio))
+    else:
+        f = spatial.acceleration(s, mass_ratio)
+        size = np.linalg.norm(s[0] - spatial.l4_state(mass_ratio))
+    if not size > 0.0:
+        raise InputError("states[0] must differ from L4 (the closure error is relative to it)")
+    return float(period * math.sqrt(np.mean(np.sum((r - f) ** 2, axis=1))) / size)

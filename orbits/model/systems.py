@@ -51,8 +51,8 @@ from types import MappingProxyType
 import numpy as np
 
 from .cr3bp import ROUTH_MASS_RATIO, check_mass_ratio
-from .plumbing.checks import check_finite
-from .plumbing.errors import InputError
+from ..plumbing.checks import check_finite
+from ..plumbing.errors import InputError
 
 #: IAU 2012 Resolution B2 astronomical unit, exact (km).
 AU_KM = 149597870.7

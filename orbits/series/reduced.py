@@ -1,8 +1,8 @@
 """The reduced 1-DOF equation ``xi'' = g(xi, xi')`` and the basis it is carried in.
 
-A stage of the method between the invariant relations (:mod:`orbits.relations`, which build g
+A stage of the method between the invariant relations (:mod:`orbits.series.relations`, which build g
 degree by degree alongside F1 and F2, since the invariance conditions need it) and the
-Lindstedt-Poincare series (:mod:`orbits.lindstedt`).
+Lindstedt-Poincare series (:mod:`orbits.series.lindstedt`).
 
 Basis.  With ``(u, v) = (xi, xi')``, ``w`` the linear frequency and ``V = v / w``, put
 ``z = u - i V``: the linear flow is ``z' = i w z`` and the linear orbit ``z = eps e^(i tau)``.
@@ -19,7 +19,7 @@ along the orbit cancels that many digits away; that cancellation was the sine-se
 2.6e-4 of the order-40 series.  The Fourier coefficients of a trigonometric polynomial are
 bounded by its largest value, so this basis cancels nothing.  The monomial form is still
 produced, for display, the paper's coefficients, and callers of
-:func:`orbits.lindstedt.lindstedt_poincare`; it is exact in exact arithmetic and well
+:func:`orbits.series.lindstedt.lindstedt_poincare`; it is exact in exact arithmetic and well
 conditioned at low degree only.
 """
 

@@ -16,7 +16,7 @@ relations guarantee up to their degree.  Its value (``sine_residual``) therefore
 consistent the truncation is.  ``x_K`` (K >= 2) carries no first harmonic, so ``eps`` is exactly
 the first-harmonic amplitude of ``x`` and the phase is fixed by ``x`` being pure cosine there.
 
-Composition.  ``h`` is taken in the complex basis of :mod:`orbits.reduced`: with
+Composition.  ``h`` is taken in the complex basis of :mod:`orbits.series.reduced`: with
 ``z = x - i (w x') / w0`` (so ``z_1 = e^(i tau)``), ``h_K`` is the eps^K coefficient of
 ``sum c[n, p] z^p conj(z)^(n-p)``, and the powers ``[z^p]_k`` are Cauchy products of the eps
 series of z, all on ``2N + 2`` equally spaced samples of tau (every term of order K has
@@ -39,8 +39,8 @@ import numba
 import numpy as np
 
 from . import reduced
-from .plumbing.checks import check_integer
-from .plumbing.errors import InputError
+from ..plumbing.checks import check_integer
+from ..plumbing.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ def lindstedt_poincare(g, order):
     Parameters
     ----------
     g : ndarray (D + 1, D + 1)
-        Polynomial coefficients, ``g[i, j]`` of ``u^i u'^j`` (layout of :mod:`orbits.polynomials`);
+        Polynomial coefficients, ``g[i, j]`` of ``u^i u'^j`` (layout of :mod:`orbits.series.polynomials`);
         ``g[1, 0] = -w0^2 < 0``, ``g[0, 1] = 0`` (no linear damping) and no constant term.
     order : int
         N >= 1, at most D.
@@ -131,7 +131,7 @@ def lindstedt_poincare(g, order):
 
     Notes
     -----
-    g is carried over to the complex basis of :mod:`orbits.reduced` first; a g built there
+    g is carried over to the complex basis of :mod:`orbits.series.reduced` first; a g built there
     already (the L4 relations) goes to :func:`lindstedt_series` directly and keeps its accuracy
     at high degree, where a monomial g has lost it.
     """
@@ -150,7 +150,7 @@ def lindstedt_series(coefficients, frequency, order, compose=()):
     Parameters
     ----------
     coefficients : ndarray (D + 1, D + 1), complex
-        ``c[n, p]`` of ``z^p conj(z)^(n - p)``, ``z = u - i u' / w0`` (:mod:`orbits.reduced`);
+        ``c[n, p]`` of ``z^p conj(z)^(n - p)``, ``z = u - i u' / w0`` (:mod:`orbits.series.reduced`);
         the degree-1 part is taken to be ``-w0^2 u`` whatever is stored there.
     frequency : float
         w0 > 0.

@@ -1,6 +1,6 @@
 """Taylor expansion of the CR3BP forces about L4 in a principal-axis frame.
 
-In the principal-axis frame (see :mod:`orbits.cr3bp`) the planar equations are::
+In the principal-axis frame (see :mod:`orbits.model.cr3bp`) the planar equations are::
 
     xi'' - 2 eta' + k1 xi = N1(xi, eta),     eta'' + 2 xi' + k2 eta = N2(xi, eta),
 
@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cr3bp
+from ..model import cr3bp
 from . import polynomials as poly
-from .plumbing.checks import check_integer
+from ..plumbing.checks import check_integer
 
 
 @dataclass(frozen=True)
@@ -73,7 +73,7 @@ def _inverse_distance(d0_dot_axes, degree):
 
 def effective_potential_expansion(mass_ratio, degree, master="tangential"):
     """Coefficients of Omega(xi, eta) about L4 to total ``degree`` (>= 2) in the principal-axis
-    frame (layout of :mod:`orbits.polynomials`)."""
+    frame (layout of :mod:`orbits.series.polynomials`)."""
     mu = cr3bp.check_mass_ratio(mass_ratio)
     degree = check_integer("degree", degree, 2)
     rot, _, _ = cr3bp.principal_frame(mu, master)

@@ -4,7 +4,7 @@ Earth-Moon (mu = ``orbits.SYSTEMS["earth-moon"].mass_ratio``), synodic barycentr
 nondimensional units:
 
 ``earth-moon_convergence.csv``
-    Order-convergence table of the series for both families (:mod:`orbits.studies`, with the
+    Order-convergence table of the series for both families (:mod:`orbits.products.studies`, with the
     correction against the true orbit): closure, period and state errors by order and amplitude.
 ``earth-moon_long_family.csv``, ``earth-moon_short_family.csv``
     The long- and short-period families of L4 (:func:`orbits.continuation.follow_family`),
@@ -13,10 +13,10 @@ nondimensional units:
 ``earth-moon_third_order.csv``
     The 3rd-order relations eta = F1(xi, xi'), eta' = F2(xi, xi') and the reduced equation
     xi'' = g(xi, xi') of both families, every coefficient from the numeric engine
-    (:mod:`orbits.relations`) beside the closed forms of the sympy route
-    (:func:`orbits.symbolic.third_order_numeric`), with the paper's names S1..S5 of Eq. (42).
+    (:mod:`orbits.series.relations`) beside the closed forms of the sympy route
+    (:func:`orbits.series.symbolic.third_order_numeric`), with the paper's names S1..S5 of Eq. (42).
 
-and the spatial products of :mod:`orbits.data_spatial` (vertical convergence table and
+and the spatial products of :mod:`orbits.products.data_spatial` (vertical convergence table and
 third-order coefficients, the vertical family and the branch from its first branch point, the
 bifurcations along the four families).
 
@@ -31,11 +31,13 @@ import csv
 import io
 import os
 
-from . import continuation, cr3bp, data_spatial, studies, systems
-from .plumbing import files
-from .plumbing.errors import InputError
-from .polynomials import monomials
-from .series import build_model
+from .. import continuation
+from ..model import cr3bp, systems
+from . import data_spatial, studies
+from ..plumbing import files
+from ..plumbing.errors import InputError
+from ..series.polynomials import monomials
+from ..series.planar import build_model
 
 SYSTEM = "earth-moon"
 #: Parameters of the full products.
@@ -47,7 +49,7 @@ PARAMETERS = dict(
     seed_order=continuation.SEED_ORDER,
     seed_amplitude=0.01,
     max_resonance_order=4,
-    # the spatial products (orbits.data_spatial)
+    # the spatial products (orbits.products.data_spatial)
     vertical_orders=tuple(range(1, 16)),
     vertical_amplitudes=(0.01, 0.02, 0.05, 0.1, 0.2, 0.3),
     vertical_seed_order=15,
@@ -94,7 +96,7 @@ def third_order_rows(mass_ratio, family):
         ``paper_coefficients()`` is applied in ``paper_name`` rows: S1 = -g_10), ``sympy`` the
         closed form evaluated, ``difference`` their difference.
     """
-    from . import symbolic  # sympy: imported only here, not whenever the CLI starts
+    from ..series import symbolic  # sympy: imported only here, not whenever the CLI starts
 
     model = build_model(mass_ratio, family, 3)
     rel = model.relations
@@ -123,16 +125,16 @@ def third_order_rows(mass_ratio, family):
 def _third_order_text(mass_ratio, command, parameters):
     buf = io.StringIO()
     for line in files.provenance_header(
-            "3rd-order invariant relations and reduced equation of L4 (orbits.data)", command,
+            "3rd-order invariant relations and reduced equation of L4 (orbits.products.data)", command,
             parameters,
             [f"mass_ratio={mass_ratio!r}; u = xi, v = xi' on the tangential principal axis at L4 "
-             "(master), eta along it turned +90 degrees, i.e. minus the radial axis (orbits.cr3bp); "
+             "(master), eta along it turned +90 degrees, i.e. minus the radial axis (orbits.model.cr3bp); "
              "nondimensional, v = d xi / dt in synodic time",
              "relation F1: eta = sum c u^i v^j; F2: eta' = sum c u^i v^j; g: xi'' = sum c u^i v^j",
              "relation paper: the paper's Eq. (42) u'' + S1 u = S2 u^2 + S3 v^2 + S4 u v^2 + "
              "S5 u^3 (S1 = -g_10, the others the g coefficients of the same monomials)",
-             "coefficient: numeric engine (orbits.relations); sympy: closed forms of "
-             "orbits.symbolic.third_order_numeric; difference = coefficient - sympy"]):
+             "coefficient: numeric engine (orbits.series.relations); sympy: closed forms of "
+             "orbits.series.symbolic.third_order_numeric; difference = coefficient - sympy"]):
         buf.write(line + "\n")
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(THIRD_ORDER_COLUMNS)
@@ -154,7 +156,7 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
         Use :data:`QUICK_PARAMETERS` (few orders, amplitudes and members) instead of
         :data:`PARAMETERS`.
     executor : concurrent.futures.Executor, optional
-        Where the convergence cases run (see :mod:`orbits.studies`); serial by default.
+        Where the convergence cases run (see :mod:`orbits.products.studies`); serial by default.
     progress : callable, optional
         ``progress(done, total)`` of the convergence sweep.
     command : str, optional
@@ -171,7 +173,7 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
     os.makedirs(out_dir, exist_ok=True)
     params = QUICK_PARAMETERS if quick else PARAMETERS
     if command is None:
-        command = f"orbits.data.generate_data(out_dir={out_dir!r}, quick={quick!r})"
+        command = f"orbits.products.data.generate_data(out_dir={out_dir!r}, quick={quick!r})"
     mu = systems.get_system(SYSTEM).mass_ratio
     paths = [os.path.join(out_dir, name) for name in FILES]
 

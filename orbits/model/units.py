@@ -3,7 +3,7 @@
 Every number inside the package is nondimensional: one length unit is the system's
 characteristic length ``L`` (km), one time unit its characteristic time ``T`` (s, the inverse
 mean motion of the primaries, so a turn of the synodic frame is ``2 pi``), velocities are in
-``L / T`` and accelerations in ``L / T^2`` (see :mod:`orbits.systems`).  This module converts at
+``L / T`` and accelerations in ``L / T^2`` (see :mod:`orbits.model.systems`).  This module converts at
 the edges.
 
 Unit systems (the ``units`` argument, also the CLI's ``--units``):
@@ -24,7 +24,7 @@ Quantities: ``length``, ``time`` (also periods), ``velocity``, ``acceleration`` 
 ``frequency`` (angular frequency, radians per time unit).  States are ``(..., 4)`` planar
 ``(x, y, vx, vy)`` or ``(..., 6)`` spatial ``(x, y, z, vx, vy, vz)``: positions scale as
 lengths, velocities as velocities, in whatever frame the state is (conversion of units and of
-frames commute; see :mod:`orbits.frames`).
+frames commute; see :mod:`orbits.model.frames`).
 
 astropy (optional, the ``units`` extra) is never required: when a value is an
 ``astropy.units.Quantity`` its own unit is used, and ``to_quantity=True`` returns one.
@@ -32,8 +32,8 @@ astropy (optional, the ``units`` extra) is never required: when a value is an
 
 import numpy as np
 
-from .plumbing.checks import check_finite
-from .plumbing.errors import InputError
+from ..plumbing.checks import check_finite
+from ..plumbing.errors import InputError
 from .systems import AU_KM, DAY_S, JULIAN_YEAR_S, get_system
 
 #: Unit systems: name -> (length unit, time unit).

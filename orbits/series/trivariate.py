@@ -3,8 +3,8 @@
 A polynomial of total degree at most ``D`` in ``(xi, eta, zeta)`` is a dense cube ``c`` of shape
 ``(D + 1,) * 3`` with ``c[i, j, k]`` the coefficient of ``xi^i eta^j zeta^k`` (terms above total
 degree D zero).  :func:`powers` and :func:`compose` evaluate ``N(P1(s, v), P2(s, v), s)`` as a
-bivariate polynomial in the layout of :mod:`orbits.polynomials`, for ``P1, P2`` starting at
-degree 2 (the in-plane relations of the vertical family).  Kept out of :mod:`orbits.polynomials`
+bivariate polynomial in the layout of :mod:`orbits.series.polynomials`, for ``P1, P2`` starting at
+degree 2 (the in-plane relations of the vertical family).  Kept out of :mod:`orbits.series.polynomials`
 so that the bivariate layout there stays the only thing that module knows.
 """
 

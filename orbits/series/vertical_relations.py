@@ -1,8 +1,8 @@
 """Invariant relations of the vertical mode of L4 and its reduced equation, to any degree.
 
-The equations, the homological systems and the symmetry are described in :mod:`orbits.vertical`
+The equations, the homological systems and the symmetry are described in :mod:`orbits.series.vertical`
 (the model built on these relations).  Here: the degree-by-degree solution.  Trivariate force
-cubes are composed with the bivariate relations by :mod:`orbits.trivariate`.
+cubes are composed with the bivariate relations by :mod:`orbits.series.trivariate`.
 """
 
 from dataclasses import dataclass, field
@@ -11,11 +11,13 @@ import math
 import numba
 import numpy as np
 
-from . import cr3bp, spatial, trivariate
+from ..model import cr3bp
+from . import trivariate
 from . import polynomials as poly
-from .plumbing.checks import check_integer
-from .plumbing.errors import NumericalFailure
+from ..plumbing.checks import check_integer
+from ..plumbing.errors import NumericalFailure
 from .relations import RESONANCE_FAILURE, RESONANCE_WARNING
+from .spatial_expansion import SpatialForceExpansion
 
 
 @dataclass(frozen=True)
@@ -32,7 +34,7 @@ class VerticalRelations:
         In-plane linear frequencies.
     p : ndarray (4, N + 1, N + 1)
         ``xi, eta, xi', eta'`` as polynomials of ``(s, v) = (zeta, zeta')``
-        (layout of :mod:`orbits.polynomials`); only even total degrees >= 2 are nonzero.
+        (layout of :mod:`orbits.series.polynomials`); only even total degrees >= 2 are nonzero.
     g : ndarray (N + 1, N + 1)
         ``zeta'' = g(zeta, zeta')``; only odd total degrees are nonzero.
     small_divisor : float
@@ -49,7 +51,7 @@ class VerticalRelations:
     frequency_short: float
     p: np.ndarray
     g: np.ndarray
-    expansion: spatial.SpatialForceExpansion = field(repr=False)
+    expansion: SpatialForceExpansion = field(repr=False)
     small_divisor: float
     small_divisor_harmonic: int
     warnings: tuple

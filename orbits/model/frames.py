@@ -1,6 +1,6 @@
 """Synodic (rotating) and inertial frames of the CR3BP, for states, trajectories and STMs.
 
-Frames (nondimensional units throughout; convert units with :mod:`orbits.units`)
+Frames (nondimensional units throughout; convert units with :mod:`orbits.model.units`)
 ------------------------------------------------------------------------------
 *Synodic*: barycentric, rotating with the primaries at unit angular velocity about ``z``; the
 primaries rest at ``(-mu, 0, 0)`` and ``(1 - mu, 0, 0)``; velocities are relative to the
@@ -34,8 +34,8 @@ state).  Planar states are ``(x, y, vx, vy)``, spatial ``(x, y, z, vx, vy, vz)``
 
 import numpy as np
 
-from .plumbing.checks import check_finite, check_number
-from .plumbing.errors import InputError
+from ..plumbing.checks import check_finite, check_number
+from ..plumbing.errors import InputError
 
 ORIGINS = ("barycentre", "primary", "secondary")
 

@@ -1,6 +1,6 @@
 """Invariant polynomial relations of an L4 mode and the reduced 1-DOF equation.
 
-For one linear mode of the L4 equations (see :mod:`orbits.expansion`)::
+For one linear mode of the L4 equations (see :mod:`orbits.series.expansion`)::
 
     xi'' - 2 eta' + k1 xi = N1(xi, eta),     eta'' + 2 xi' + k2 eta = N2(xi, eta),
 
@@ -31,7 +31,7 @@ system's determinant vanishes where ``m w = w_other`` for ``m = n, n - 2, ...``:
 resonances.  ``|m w - w_other|`` is the small divisor reported.
 
 How it is solved: on the circle ``u = cos theta, v = -w sin theta`` (``z = u - i v / w =
-e^(i theta)``, :mod:`orbits.reduced`) a degree-n form is a trigonometric polynomial of degree
+e^(i theta)``, :mod:`orbits.series.reduced`) a degree-n form is a trigonometric polynomial of degree
 n, D is ``i w h`` on its harmonic h, and every product of the recursion is a product of
 samples.  So each degree costs a few FFTs and sums of sampled products, each harmonic is a
 2 x 2 system, and nothing cancels: the monomial system above has condition number 5e17 at
@@ -51,9 +51,9 @@ import numpy as np
 from . import polynomials as poly
 from . import reduced
 from .reduced import ReducedEquation
-from .plumbing.checks import check_integer
-from .cr3bp import check_family, mode_frequencies, slave_ratio
-from .plumbing.errors import NumericalFailure
+from ..plumbing.checks import check_integer
+from ..model.cr3bp import check_family, mode_frequencies, slave_ratio
+from ..plumbing.errors import NumericalFailure
 from .expansion import ForceExpansion
 
 #: Small divisor |m w - w_other| relative to the larger frequency below which the relations are
@@ -85,7 +85,7 @@ class Relations:
         Degree where it was met (0 for N = 1).
     warnings : tuple of str
     f1_complex, f2_complex : ndarray (N + 1, N + 1), complex
-        F1, F2 in the complex basis of :mod:`orbits.reduced` (the form the model evaluates).
+        F1, F2 in the complex basis of :mod:`orbits.series.reduced` (the form the model evaluates).
     reduced : ReducedEquation
         g in both bases.
     """
@@ -280,7 +280,7 @@ def build_relations(expansion, family, degree=None):
 
     Notes
     -----
-    The systems are solved in the circle's Fourier basis of :mod:`orbits.reduced` (diagonal
+    The systems are solved in the circle's Fourier basis of :mod:`orbits.series.reduced` (diagonal
     ``D``, no cancellation); the monomial arrays ``f1``, ``f2``, ``g`` are derived from it.
     :func:`homological_matrix` and :func:`invariance_residual` state the same conditions in
     monomials, as an independent check.
