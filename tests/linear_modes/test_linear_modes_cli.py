@@ -13,7 +13,7 @@ from linear_modes import campbell, cli, rotors, sandwich, timoshenko
 from linear_modes.cli import sandwich as sandwich_command
 from linear_modes.cli import timoshenko as timoshenko_command
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+DATA = Path(__file__).resolve().parents[2] / "data"
 
 
 def run_json(capsys, argv):
