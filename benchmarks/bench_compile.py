@@ -12,7 +12,8 @@
 2. warm: a second new process on the cache filled by the first: the import time and the first
    call of each entry point.
 
-The load average is printed beside the figures: the machine is shared.
+The load average is printed beside the figures, which depend on whatever else runs on the
+cores.
 """
 
 import os

@@ -3,12 +3,12 @@ process with their timing rounds interleaved.  Run by hand::
 
     python benchmarks/bench_core_versions.py 6e2dd1e
 
-The shared machine's speed drifts by up to 1.5x over seconds, so two separate benchmark runs
-cannot resolve a 10-30% change; here each round of one version is followed by a round of the
-other and the best of 25 rounds of about 0.05 s is kept for each (``paired_times`` and
-``kernel_call`` of bench_integrate).  The revision's ``orbits/core`` is copied
-into a temporary package (its numba kernels compile there on first use, about 30 s) and must
-have the working tree's ``kernels.taylor_run`` signature.  Cases: one period of the Earth-Moon
+On a shared machine the speed drifts over seconds by more than a 10-30% change, so two
+separate benchmark runs cannot resolve one; here each round of one version is followed by a
+round of the other and the best of 25 rounds of about 0.05 s is kept for each
+(``paired_times`` and ``kernel_call`` of bench_integrate).  The revision's ``orbits/core`` is
+copied into a temporary package (its numba kernels compile there on first use) and must have
+the working tree's ``kernels.taylor_run`` signature.  Cases: one period of the Earth-Moon
 order-15 series orbits (long eps = 0.05, short eps = 0.1) at three tolerances, the state alone
 and with the STM; the kernel is called directly (no Python validation or result object).
 """

@@ -1,6 +1,6 @@
-"""Benchmark: four L4 families of Earth-Moon in 3-D (long, short, vertical and the axial family from
-the vertical family's first branch point), with every bifurcation located,
-and the same run for Sun-Jupiter and Saturn-Titan.
+"""Benchmark: four L4 families of Earth-Moon in 3-D (long, short, vertical and the axial family
+from the vertical family's first branch point), with every bifurcation located, and the same
+run for Sun-Jupiter and Saturn-Titan.
 
 Run by hand::
 
@@ -8,8 +8,8 @@ Run by hand::
 
 Progress bars on stderr (tqdm), one line per family on stdout: members, bifurcations, stop,
 largest independent closure of a sample of members (scipy DOP853 on the hand-written field of
-tests/reference/cr3bp.py, rtol 1e-13), and wall time.  Target (issue 11): the Earth-Moon
-four-family run under 5 minutes.  Baseline side by side: the planar (4-state) continuation of
+tests/reference/cr3bp.py, rtol 1e-13), and wall time.  Target: the Earth-Moon four-family
+run under 5 minutes.  Baseline side by side: the planar (4-state) continuation of
 the same long/short families, ``orbits.continuation.follow_family``.
 """
 

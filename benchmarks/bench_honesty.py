@@ -2,7 +2,7 @@
 
 Run by hand (heyoka required)::
 
-    python benchmarks/bench_honesty.py            # the full table (a few minutes)
+    python benchmarks/bench_honesty.py            # the full table (slow: quadruple precision)
     python benchmarks/bench_honesty.py --quick    # fewer cases
     python benchmarks/bench_honesty.py --no-period  # closures only
     python benchmarks/bench_honesty.py --tol 1e-15  # closure_error / verify_orbit tolerances
@@ -28,7 +28,7 @@ Sun-Earth, it prints
   Jacobi row uses the cancellation-free excess of :func:`jacobi_excess_ld`), and their ratio;
   also ``|T_reported - T*| / T*``, how far the reported true period is from the truth.
 
-Target (issue 9): every ratio within a factor 3 of 1.  The load average is printed.
+Target: every ratio within a factor 3 of 1.  The load average is printed.
 """
 
 import argparse

@@ -23,8 +23,8 @@ short family at eps = 0.1, from ``orbits.build_model``):
 Timings are wall-clock, the best of 15 rounds of about 0.05 s each (7 for the batch) of the
 whole call (ours: validation and the result object included; heyoka: resetting time and state,
 then ``propagate_until``), our rounds and heyoka's interleaved so that both see the same drift
-of the shared machine's speed, after a warm-up (numba cache load or compile, heyoka JIT).
-heyoka is optional (skipped if absent).  The load average is printed: the machine is shared.
+of the machine's speed (other load), after a warm-up (numba cache load or compile, heyoka
+JIT).  heyoka is optional (skipped if absent).  The load average is printed.
 """
 
 import math
@@ -73,9 +73,8 @@ def number_for(func):
 
 
 def paired_times(funcs, repeat=15):
-    """Best time per call of each function, their rounds interleaved (the machine is shared:
-    its speed drifts by up to 1.5x over seconds, and interleaving exposes every function to
-    the same drift)."""
+    """Best time per call of each function, their rounds interleaved (on a shared machine the
+    speed drifts over seconds, and interleaving exposes every function to the same drift)."""
     numbers = [number_for(f) for f in funcs]
     best = [math.inf] * len(funcs)
     for _ in range(repeat):
@@ -173,8 +172,8 @@ def single_period(label, state, period):
                            state, method="DOP853", rtol=1e-12, atol=1e-12)
     sol = sp()
     e_s = err(sol.y[:, -1], ref)
-    # scipy is timed apart: right after a solve_ivp call our next thousand calls ran 1.3 times
-    # slower (measured), so interleaving would penalise ours
+    # scipy is timed apart: right after a solve_ivp call our next calls run slower for a
+    # while, so interleaving would penalise ours
     t_s = best_time(sp, repeat=5)
     row("scipy DOP853 rtol=atol=1e-12", t_s, e_s)
     # the target: our loosest tolerance (fewest steps, lowest order) whose error is no larger

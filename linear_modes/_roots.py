@@ -11,17 +11,16 @@ from orbits.plumbing.errors import InputError, NumericalFailure
 _EPS = np.finfo(float).eps
 
 #: Largest number N of half-wave numbers for the O(N) beam routes (substitution, exact).  Time:
-#: substitution solves and polishes one cubic per n, 2-5 ms each on a 2-core machine, so
-#: N = 5000 takes 10-25 s; accuracy: the rounding of the substitution cubic grows like
+#: substitution solves and polishes one cubic per n (milliseconds each), so N = 5000 takes
+#: tens of seconds; accuracy: the rounding of the substitution cubic grows like
 #: (r beta)^2 eps (r beta = n pi h / (L sqrt 12)), about 1e-9 relative at n = 5000, h/L -> 1.
 MAX_MODES = 5000
 #: The same for the sandwich beam, whose substitution cubic is built from more polynomial
-#: products: 5-15 ms per n on a 2-core machine (77 s for N = 5000 at load 3-4), so N = 2000
-#: takes 10-30 s.
+#: products (a few times the Timoshenko beam's cost per n), so N = 2000 takes tens of seconds.
 MAX_SANDWICH_MODES = 2000
 #: Largest N for the 2N-term Ritz routes.  Time: each of the 2N eigenpairs of the 2N x 2N
-#: pencil is refined by inverse iteration with its own LU factorisation, O(N^4) in all: about
-#: 3-5 s at N = 100 and 35-65 s at N = 200 on a 2-core machine at load 5.
+#: pencil is refined by inverse iteration with its own LU factorisation, O(N^4) in all, so
+#: N = 200 takes about a minute (16 times N = 100).
 MAX_RITZ_MODES = 200
 
 

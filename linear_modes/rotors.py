@@ -2,10 +2,10 @@
 32-39); the Campbell diagram of the rotor is :mod:`linear_modes.campbell`.
 
 Sign rule: the spin speed ``Omega`` turns positively about z (from x towards y); the spin
-direction defines +z, so ``Omega >= 0`` (pass ``|Omega|``; a negative speed is refused).  A *forward*
-whirl turns in the sense of the spin; written with ``exp(i omega t)`` it is the branch with
-ratio ``y = -i x`` (``Y = -i X``, ``phi_x = +i phi_y`` for the rotor), a *backward* whirl the
-branch ``y = +i x``.  All frequencies are in rad/s, spin speeds in rad/s.
+direction defines +z, so ``Omega >= 0`` (pass ``|Omega|``; a negative speed is refused).  A
+*forward* whirl turns in the sense of the spin; written with ``exp(i omega t)`` it is the
+branch with ratio ``y = -i x`` (``Y = -i X``, ``phi_x = +i phi_y`` for the rotor), a
+*backward* whirl the branch ``y = +i x``.  All frequencies are in rad/s, spin speeds in rad/s.
 
 Each result is computed twice: by substitution (the ratios ``+-i`` found by comparing the
 equations, then the reduced characteristic equation) and from the companion-form eigenproblem
@@ -295,8 +295,9 @@ def rotor(speed, mass, jt, jp, d11, d12, d22):
     Then ``phi_y = d3 X`` with ``d3 = (m omega^2 - D11) / D12`` (Eq. 39) turns Eq. (38) into a
     quartic in omega for each sign; its two positive roots are that branch's whirl
     frequencies.  They are found as the zero crossings of the eigenvalues of the reduced 2x2
-    system (37) (:func:`_whirl_roots`), which stays accurate where the two roots meet.  ``d2 = +i`` (``Y = -i X``) is the forward whirl, stiffened by the gyroscopic
-    moment ``+Omega J_p omega``.
+    system (37) (:func:`_whirl_roots`), which stays accurate where the two roots meet.
+    ``d2 = +i`` (``Y = -i X``) is the forward whirl, stiffened by the gyroscopic moment
+    ``+Omega J_p omega``.
 
     Parameters
     ----------

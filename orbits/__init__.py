@@ -13,7 +13,7 @@ numba only when an integrator or the series engine is used.
 import os
 
 from .plumbing import numba_cache
-from .plumbing.errors import InputError, NumericalFailure
+from .plumbing.errors import InputError, NumericalFailure  # noqa: F401 (public: in __all__)
 from .plumbing.lazy import lazy_exports
 
 numba_cache.configure(os.path.dirname(__file__))  # before any module imports numba

@@ -8,8 +8,8 @@ from orbits.plumbing.errors import InputError
 from .common import add_rotor_options, as_flags, positive, rotor_params
 
 #: Largest number of spin speeds.  Time: each speed solves the rotor's two whirl quartics by
-#: Brent's method, about 1 ms, so 10^4 speeds take some 10 s (and 0.4 MB of JSON numbers),
-#: far more than a diagram can show.
+#: Brent's method (about a millisecond), so 10^4 speeds take seconds (and 0.4 MB of JSON
+#: numbers), far more than a diagram can show.
 MAX_POINTS = 10_000
 #: Largest number of excitation orders: each is a closed form, but a diagram with more lines
 #: than this cannot be read.

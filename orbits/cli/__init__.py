@@ -13,7 +13,8 @@ from ..plumbing import cli as toolkit
 
 DESCRIPTION = ("Periodic orbits near L4 of the circular restricted three-body problem.  Synodic "
                "barycentric frame, nondimensional units (primary distance 1, mean motion 1); "
-               "states are (x, y, vx, vy) with the primaries at (-mu, 0) and (1-mu, 0).")
+               "states are (x, y, vx, vy) or (x, y, z, vx, vy, vz) with the primaries at "
+               "(-mu, 0, 0) and (1-mu, 0, 0).")
 
 STATE = (("--state", 6),)  # up to six numbers: a planar or a spatial state
 COMMANDS = {
@@ -22,8 +23,8 @@ COMMANDS = {
     "propagate": toolkit.Command("orbits.cli.propagate", "propagate a synodic state", STATE),
     "correct": toolkit.Command("orbits.cli.correct", "correct a guess into a periodic orbit "
                                                      "(differential correction)", STATE),
-    "family": toolkit.Command("orbits.cli.family", "follow the long- or short-period family of "
-                                                   "L4 by continuation"),
+    "family": toolkit.Command("orbits.cli.family", "follow an L4 family (long, short, vertical, "
+                                                   "axial) by continuation"),
     "convergence": toolkit.Command("orbits.cli.convergence", "order-convergence study of the "
                                    "L4 series (closure and errors by order, amplitude)"),
     "data": toolkit.Command("orbits.cli.data", "regenerate the Earth-Moon reference data "

@@ -5,13 +5,14 @@ integration: the relative closure |X(T) - X0| / |X0 - X_L4| over the series peri
 --correct, the relative period and state errors against the true orbit at the same Jacobi
 constant.  The series is built once per order.  The CSV (written atomically, '#' provenance
 lines) has one row per case: mass_ratio, family, master, order, amplitude,
-radius_of_convergence, frequency, period, jacobi_constant, closure_error, period_error,
-state_error, true_period, build_time, evaluation_time, verification_time (seconds), status,
-message, warnings; a failed case (amplitude past the series' convergence, correction failure)
-is a row with status 'failed' and NaN errors.  --plot draws log10 error against order, one line
-per amplitude.  --workers N runs the cases on N local processes; from Python,
-orbits.products.studies.convergence_sweep takes any concurrent.futures.Executor (e.g. dask.distributed
-Client.get_executor()).  Synodic barycentric frame.
+radius_of_convergence, frequency, period, jacobi_constant, defect (the predicted closure
+error), closure_error, period_error, state_error, true_period, build_time, evaluation_time,
+verification_time (seconds), status ('ok', 'poor' when the predicted closure error is above
+1e-4, 'failed'), message, warnings; a failed case (amplitude past the series' convergence,
+correction failure) is a row with status 'failed' and NaN errors.  --plot draws log10 error
+against order, one line per amplitude.  --workers N runs the cases on N local processes; from
+Python, orbits.products.studies.convergence_sweep takes any concurrent.futures.Executor (e.g.
+dask.distributed Client.get_executor()).  Synodic barycentric frame.
 
 Units: --amplitudes are lengths in --units (like ``orbits l4 --amplitude``).  The CSV stays
 nondimensional (the data products' format; its provenance header says so and, with --units

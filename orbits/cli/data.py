@@ -1,10 +1,12 @@
 """``orbits data``: regenerate the Earth-Moon reference data products (orbits.products.data).
 
-The convergence table of both families with the correction against the true orbit, the long-
-and short-period family tables seeded with the series orbit, and the 3rd-order relation and
-reduced-equation coefficients from the numeric engine beside the sympy route.  Every file has
-'#' provenance lines (package version, command, parameters) and the files are written
-atomically as a group (temporary files first, renamed together at the end).
+The convergence tables of the long, short and vertical families with the correction against
+the true orbit, the long- and short-period family tables seeded with the series orbit, the
+3rd-order relation and reduced-equation coefficients (planar and vertical) from the numeric
+engine beside the sympy route, the vertical family, the axial family from its first branch
+point, and the bifurcations along the four families.  Every file has '#' provenance lines
+(package version, command, parameters) and the files are written atomically as a group
+(temporary files first, renamed together at the end).
 """
 
 import time

@@ -14,7 +14,7 @@ vertical family's z-symmetry, has none of the CR3BP's symmetries (it is not x-ax
 like the collinear points' axial families: no family about L4 can be), and ends
 ('reached_family') at a symmetry-breaking pitchfork on the xz-plane-symmetric L1 halo family
 near the Moon (Earth-Moon), located on the halo family to 1e-10 in arclength and written as a
-'pitchfork (xz-plane)' row.  The name 'vertical-branch' of earlier versions is gone.
+'pitchfork (xz-plane)' row.
 
 Starts from the analytic (series) orbit at small amplitude and continues by pseudo-arclength
 with a differential correction at every member.  Stops at the first bifurcation or low-order
@@ -73,7 +73,7 @@ def add_arguments(p):
                    help=f"maximum number of members, 2 <= N <= {MAX_COUNT} (default 40)")
     p.add_argument("--step", type=finite_float("--step", low=0.0, high=1.0, low_open=True),
                    default=0.02, metavar="S",
-                   help="largest pseudo-arclength step in (x, y, vx, vy, T), 0 < S <= 1 "
+                   help="largest pseudo-arclength step in (state, period), 0 < S <= 1 "
                         "(default 0.02); nondimensional in every --units (it mixes lengths, "
                         "velocities and the period)")
     p.add_argument("--max-jacobi-change",
@@ -84,8 +84,9 @@ def add_arguments(p):
                    type=finite_float("--seed-amplitude", low=0.0, low_open=True),
                    metavar="A",
                    help=f"amplitude eps of the order-{SEED_ORDER} series seed orbit, first "
-                        "harmonic of the tangential coordinate, a length in --units (default "
-                        "0.01 nondimensional)")
+                        "harmonic of the tangential coordinate (for --family vertical or axial: "
+                        "the z-amplitude of the vertical series seed, at least 0.01), a length "
+                        "in --units (default 0.01 nondimensional)")
     p.add_argument("--max-resonance-order",
                    type=int_option("--max-resonance-order", low=2, high=100,
                                    why="higher-order resonances are too dense to resolve"),
@@ -211,7 +212,7 @@ def run(args):
 def _read_bifurcation(spec, mu):
     """(orbit, tangent) from ``PATH:ROW`` of a bifurcations CSV: the row's state re-corrected."""
     from ..continuation.spatial import BIFURCATION_COLUMNS
-    from ..periodic.spatial import correct_spatial
+    from ..periodic.correction import correct_orbit
     from ..plumbing.results import read_csv
 
     path, _, row = spec.rpartition(":")
@@ -230,9 +231,9 @@ def _read_bifurcation(spec, mu):
                          f"or a pitchfork")
     state = [float(rec[k]) for k in ("x", "y", "z", "vx", "vy", "vz")]
     symmetric = rec["symmetric"]  # True/False, or a reversing symmetry's name
-    orbit = correct_spatial(state, float(rec["period"]), mu,
-                            symmetric=symmetric if symmetric in ("xz-plane", "x-axis")
-                            else symmetric == "True")
+    orbit = correct_orbit(state, float(rec["period"]), mu,
+                          symmetry=symmetric if symmetric in ("xz-plane", "x-axis")
+                          else ("z" if symmetric == "True" else None))
     return orbit, [float(rec[f"tangent_{k}"]) for k in range(7)]
 
 

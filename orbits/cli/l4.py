@@ -3,19 +3,19 @@ integration.
 
 Builds the invariant polynomial relations eta = F1(xi, xi'), eta' = F2(xi, xi') of an L4 mode to
 total degree ORDER, reduces the motion to the 1-DOF equation xi'' = g(xi, xi'), solves it by
-Lindstedt-Poincare to eps^ORDER and rebuilds the orbit.  xi is the master principal-axis
-coordinate about L4 and eps its first-harmonic amplitude (a length).  For --family vertical the
-master is z and the in-plane coordinates are the polynomials of (z, z'); states then have six
-components (x, y, z, vx, vy, vz) and --correct uses the symmetric half-period correction.  The state is given at
-phase 0 (maximum of the first harmonic of xi) and time 0, in --frame (default synodic
+Lindstedt-Poincare to eps^ORDER and rebuilds the orbit.  xi is the master principal-axis coordinate
+about L4 and eps its first-harmonic amplitude (a length).  For --family vertical the master is z and
+the in-plane coordinates are the polynomials of (z, z'); states then have six components (x, y, z,
+vx, vy, vz) and --correct uses the symmetric half-period correction.  The state is given at phase 0
+(maximum of the first harmonic of the master coordinate) and time 0, in --frame (default synodic
 barycentric: primaries at (-mu, 0) and (1-mu, 0)) and --units (default nondimensional: primary
-distance 1, mean motion 1); 'state_nd', 'period_nd', 'frequency_nd', 'amplitude_nd' are always
-the nondimensional synodic values.  The closure error |X(T) - X0| / |X0 - X_L4| over one period
-is always computed by integration; --correct also corrects the orbit to the true periodic orbit
-at the same Jacobi constant and reports the relative period and state errors.  --samples N adds
-the orbit at N equally spaced phases ('phases' rad, 'times', 'trajectory' in --frame and
---units) and the minimum distance to each primary ('closest_approach'); --csv writes that
-trajectory with a provenance header.
+distance 1, mean motion 1); 'state_nd', 'period_nd', 'frequency_nd', 'amplitude_nd' are always the
+nondimensional synodic values.  The closure error |X(T) - X0| / |X0 - X_L4| over one period is
+always computed by integration; --correct also corrects the orbit to the true periodic orbit at the
+same Jacobi constant and reports the relative period and state errors.  --samples N adds the orbit
+at N equally spaced phases ('phases' rad, 'times', 'trajectory' in --frame and --units) and the
+minimum distance to each primary ('closest_approach'); --csv writes that trajectory with a
+provenance header.
 
 Physical units, e.g. Jupiter's Trojans: ``orbits l4 --system sun-jupiter --family long --order 15
 --amplitude 1e-6 --units au-yr --json`` gives a period of 147.42 yr (amplitude 1e-6 au), the

@@ -61,8 +61,8 @@ def add_arguments(p):
                    help="also report the states at N equally spaced times from 0 to T "
                         f"(2 <= N <= {MAX_SAMPLES})")
     p.add_argument("--csv", metavar="PATH",
-                   help="write the --samples trajectory (t, x, y, vx, vy in --frame and "
-                        "--units, '#' provenance lines) to this file")
+                   help="write the --samples trajectory (t, x, y, [z,] vx, vy[, vz] in --frame "
+                        "and --units, '#' provenance lines) to this file")
     p.add_argument("--stm", action="store_true",
                    help="also integrate the state transition matrix (row-major in JSON)")
     p.add_argument("--max-steps", type=int_option("--max-steps", high=MAX_STEPS, why="time"),

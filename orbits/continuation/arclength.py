@@ -1,27 +1,33 @@
 """Pseudo-arclength continuation in (X0, T) space: tangent, predictor-corrector step, step
 controller and the location of a crossing along the arclength.
 
-Nothing here assumes a planar state: the unknowns are ``z = (X0, T)`` with ``X0`` of whatever
-size the orbit has, the flow ``f(X0)`` and the monodromy come from the orbit.
+Nothing here assumes a model, a dimension or a symmetry: the unknowns are ``z = (X0, T)`` with
+``X0`` of whatever size the orbit has; the field, the monodromy and the equilibrium come from
+the orbit and its model, the shooting kind from :class:`CorrectorSettings`.
 
 Method
 ------
-From a corrected member ``z_k`` the unit tangent ``tau_k`` is the null vector of the periodicity
-Jacobian ``[Phi - I, f]`` bordered by the phase row ``f(X0)^T / |f|`` (it has exactly one, the
-Jacobi redundancy taken into account).  The predictor ``z_k + ds tau_k`` is corrected by
-Gauss-Newton on the periodicity equations, the phase condition ``(X0 - X0_k) . f(X0_k) = 0`` and
-the pseudo-arclength condition ``(z - z_k) . tau_k = ds``, which passes turning points in the
-period or the Jacobi constant.
+From a corrected member ``z_k`` the unit tangent ``tau_k`` is the null vector of the shooting
+Jacobian bordered by the phase row (:func:`system_matrix`: for the full period ``[Phi - I, f]``
+and ``f(X0)^T / |f|``; it has exactly one, the Jacobi redundancy taken into account).  The
+predictor ``z_k + ds tau_k`` is corrected by Gauss-Newton (:mod:`orbits.periodic.newton`) on
+the shooting equations, the phase condition and the pseudo-arclength condition
+``(z - z_k) . tau_k = ds``, which passes turning points in the period or the Jacobi constant.
+Every event along a family (a critical stability index, a turning point, a symmetric orbit)
+is located by one bisection, :func:`locate`, to a bracket below 1e-10 in arclength.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import cr3bp
 from ..plumbing.errors import NumericalFailure
-from .. import periodic
-from ..periodic.conditions import COLLAPSE_FRACTION  # of the previous member's amplitude
+from ..periodic.newton import newton
+from ..integrate.flow import flow
+from ..integrate.limits import DEFAULT_ATOL, DEFAULT_RTOL
+from ..periodic.conditions import (COLLAPSE_FRACTION, arclength_condition, combine,
+                                   phase_condition, velocity_phase_condition)
+from ..periodic.shooting import shooting_of
 
 #: Smallest step, as a fraction of the initial (largest) step.
 MIN_STEP_FRACTION = 1.0 / 1024.0
@@ -34,20 +40,25 @@ EASY_ITERATIONS = 3
 #: A corrected member farther than this many steps from the previous one (in (X0, T)) jumped
 #: to another branch.
 NEIGHBOURHOOD_FACTOR = 2.0
-#: |g| at which a located crossing is accepted, and the bound on regula-falsi iterations.
-LOCATE_TOLERANCE = 1e-7
-LOCATE_ITERATIONS = 30
+#: Bracket width (pseudo-arclength, nondimensional) at which a crossing counts as located.
+LOCATE_ARCLENGTH = 1e-10
+#: Most corrector calls spent locating one crossing.
+LOCATE_ITERATIONS = 80
 
 
 @dataclass(frozen=True)
 class CorrectorSettings:
-    """Correction threshold (relative closure), Newton updates per member and integrator
-    tolerances of every corrector step (validated by the caller)."""
+    """Correction threshold (relative closure), Newton updates per member, integrator
+    tolerances and symmetry of every corrector step (validated by the caller).  ``symmetric``:
+    False (the full period), True (z -> -z with a half-period shift) or 'xz-plane'/'x-axis'
+    (a reversing symmetry, :mod:`orbits.periodic.reversible`); see
+    :func:`orbits.periodic.shooting.shooting_of`."""
 
     tol: float
     max_iterations: int
     rtol: float
     atol: float
+    symmetric: bool = False
 
 
 class StepUnderflow(NumericalFailure):
@@ -66,26 +77,45 @@ def unknowns(orbit):
     return np.append(orbit.state, orbit.period)
 
 
-def tangent(orbit, previous=None, away_from=None, flow=None):
-    """Unit null vector of ``[[Phi - I, f], [f^T / |f|, 0]]`` in (X0, T) space.
+def system_matrix(orbit, symmetric=False):
+    """The square Jacobian in (X0, T) of the shooting rows and the phase row at ``orbit``: its
+    null vector is the tangent of the family.
+
+    Full period: ``[[M - I, f], [f^T / |f|, 0]]`` (the monodromy of the orbit, f the field at
+    X0).  Half period under z -> -z: ``[[Phi(T/2) - S, f(X(T/2)) / 2], [e_vz^T, 0]]``.  A
+    reversing symmetry: its rows (X0 on the fixed set, X(T/2) on it), no phase row needed.
+    """
+    model, x0, t = orbit.model, orbit.state, orbit.period
+    n = x0.size
+    if isinstance(symmetric, str):
+        from ..periodic.reversible import system_matrix as reversible_matrix
+        return reversible_matrix(orbit, symmetric)
+    if symmetric:
+        s = model.symmetries["z"].matrix
+        run = flow(model, x0, 0.5 * t, DEFAULT_RTOL, DEFAULT_ATOL, stm=True)
+        top = np.column_stack([run.stm - s, 0.5 * model.field(run.state)])
+        phase = np.zeros(n + 1)
+        phase[n - 1] = 1.0
+    else:
+        f = model.field(x0)
+        top = np.column_stack([orbit.monodromy - np.eye(n), f])
+        phase = np.append(f / np.linalg.norm(f), 0.0)
+    return np.vstack([top, phase])
+
+
+def tangent(orbit, symmetric=False, previous=None, away_from=None):
+    """Unit tangent of the family at ``orbit`` in (X0, T): the null vector of
+    :func:`system_matrix`.
 
     Oriented along ``previous`` (the last tangent) or, for the first step, so that X0 moves
-    away from the state ``away_from`` (default L4 of the planar problem).  ``flow(state,
-    mass_ratio)`` is the vector field (default the planar :func:`orbits.model.cr3bp.acceleration`).
+    away from the state ``away_from`` (default the model's equilibrium).
     """
     n = orbit.state.size
-    f = (cr3bp.acceleration if flow is None else flow)(orbit.state, orbit.mass_ratio)
-    top = np.column_stack([orbit.monodromy - np.eye(n), f])
-    mat = np.vstack([top, np.append(f / np.linalg.norm(f), 0.0)])
-    tau = np.linalg.svd(mat)[2][-1]
+    tau = np.linalg.svd(system_matrix(orbit, symmetric))[2][-1]
     if previous is not None:
-        if tau @ previous < 0.0:
-            tau = -tau
-    else:
-        origin = cr3bp.l4_state(orbit.mass_ratio) if away_from is None else away_from
-        if tau[:n] @ (orbit.state - origin) < 0.0:
-            tau = -tau
-    return tau
+        return tau if tau @ previous >= 0.0 else -tau
+    origin = orbit.model.equilibrium if away_from is None else away_from
+    return tau if tau[:n] @ (orbit.state - origin) >= 0.0 else -tau
 
 
 def jacobi_rate(orbit, previous):
@@ -96,36 +126,33 @@ def jacobi_rate(orbit, previous):
     family meets its mirror image), where the family's tangent is tangent to the energy level.
     C is constant along the orbit, so the phase along the orbit does not enter.
     """
-    return jacobi_slope(orbit, tangent(orbit, previous))
+    return jacobi_slope(orbit, tangent(orbit, previous=previous))
 
 
 def jacobi_slope(orbit, tau):
     """``dC/ds`` at ``orbit`` along the unit tangent ``tau`` (X0, T) of its family."""
     n = orbit.state.size
-    return float(periodic.jacobi_gradient(orbit.state, orbit.mass_ratio) @ tau[:n])
+    return float(orbit.model.first_integral_gradient(orbit.state) @ tau[:n])
 
 
 def corrector_step(orbit, tau, ds, settings):
-    """Predict ``z + ds tau`` from ``orbit`` and correct with the phase and pseudo-arclength
-    conditions; return the corrected :class:`orbits.periodic.PeriodicOrbit`."""
-    mu = orbit.mass_ratio
-    n = orbit.state.size
+    """Predict ``z + ds tau`` from ``orbit`` and correct with the phase condition of the
+    shooting (:mod:`orbits.periodic.conditions`) and the pseudo-arclength condition; return
+    the corrected :class:`orbits.periodic.PeriodicOrbit`."""
+    n, model = orbit.state.size, orbit.model
     z_prev = unknowns(orbit)
     amp_prev = orbit.amplitude
-    phase = periodic.section_conditions(orbit.state, mu)
-
-    def conditions(x, t, amp):
-        rows, grads = phase(x, t, amp)
-        z = np.append(x, t)
-        # the arclength row in units of the previous amplitude, like the other rows
-        return (np.append(rows, (tau @ (z - z_prev) - ds) / amp_prev),
-                np.vstack([grads, tau / amp_prev]))
-
+    shooting = shooting_of(settings.symmetric)
+    # the arclength row in units of the previous amplitude, like the other rows
+    rows = [arclength_condition(tau, z_prev, ds, amp_prev)]
+    if shooting == "full":
+        rows.insert(0, phase_condition(model, orbit.state))
+    elif shooting == "z":
+        rows.insert(0, velocity_phase_condition(n - 1, n))  # vz(0) = 0
     guess = z_prev + ds * tau
-    return periodic.newton_periodic(guess[:n], guess[n], mu, conditions, free_period=True,
-                                    tol=settings.tol, max_iterations=settings.max_iterations,
-                                    rtol=settings.rtol, atol=settings.atol,
-                                    collapse_distance=COLLAPSE_FRACTION * amp_prev)
+    return newton(model, guess[:n], guess[n], combine(*rows), shooting, tol=settings.tol,
+                  max_iterations=settings.max_iterations, rtol=settings.rtol, atol=settings.atol,
+                  collapse_distance=COLLAPSE_FRACTION * amp_prev)
 
 
 def neighbourhood_problem(old, new, ds):
@@ -188,55 +215,62 @@ class StepController:
             self.ds = min(self.largest, STEP_GROWTH * self.ds)
 
 
-def locate_crossing(orbit, new, ds, g, step_to, tolerance=LOCATE_TOLERANCE,
-                    max_iterations=LOCATE_ITERATIONS):
-    """Regula falsi (Illinois) on the arclength s in (0, ds) for ``g(orbit(s)) = 0``.
+def locate(orbit, new, ds, g, step_to, width=LOCATE_ARCLENGTH, max_iterations=LOCATE_ITERATIONS,
+           refuse=None, tolerance=0.0):
+    """Illinois bisection on the arclength s in (0, ds) for ``g(orbit(s)) = 0``, to a bracket
+    below ``width``: the one locator of every event along a family.
 
     Parameters
     ----------
     orbit, new : the members at s = 0 and s = ds, with ``g`` of opposite signs (or zero).
     g : callable, orbit -> float
-    step_to : callable, s -> orbit (the corrector from ``orbit`` by s); may raise
-        :class:`NumericalFailure`, which ends the search with the best orbit so far.
-    tolerance : float
-        Accept an orbit with ``|g| <= tolerance``.
+    step_to : callable, s -> orbit (the corrector from ``orbit`` by s); a
+        :class:`NumericalFailure` ends the search with the bracket reached.
+    width : float
+        Bracket width (pseudo-arclength) at which the crossing counts as located.
     max_iterations : int
         Largest number of corrector calls.
+    refuse : callable, orbit -> bool, optional
+        True for a trial orbit that is not on the family followed: ends the search too.
+    tolerance : float
+        Also end at a trial with ``|g| <= tolerance`` (for a ``g`` that vanishes along a
+        whole crossing family, such as a mirror defect at a pitchfork, where bisecting on
+        would wander along that family).
 
     Returns
     -------
-    (orbit, s)
-        The orbit found nearest the crossing and its arclength from ``orbit``.
+    (orbit, s, bracket)
+        The member at the end of the final bracket with the smaller ``|g|``, its arclength
+        from ``orbit`` and the final bracket width.
     """
-    lo, g_lo = 0.0, g(orbit)
-    hi, g_hi = ds, g(new)
-    best, best_g = (new, ds), abs(g_hi)
-    if abs(g_lo) <= tolerance:
-        return orbit, 0.0
+    lo, g_lo, o_lo = 0.0, g(orbit), orbit
+    hi, g_hi, o_hi = ds, g(new), new
     side = 0
     for _ in range(max_iterations):
-        if abs(g_hi) <= tolerance:
+        if hi - lo <= width or g_lo == 0.0 or g_hi == 0.0:
             break
-        s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo) if g_hi != g_lo else 0.5 * (lo + hi)
-        if not lo < s < hi:
+        s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        if not lo < s < hi or (hi - lo) < 1e3 * width:
             s = 0.5 * (lo + hi)
         try:
             trial = step_to(s)
         except NumericalFailure:
             break
-        value = g(trial)
-        if abs(value) < best_g:
-            best, best_g = (trial, s), abs(value)
-        if abs(value) <= tolerance:
+        if refuse is not None and refuse(trial):
             break
+        value = g(trial)
+        if abs(value) <= tolerance:
+            return trial, s, hi - lo
         if value * g_lo > 0.0:
-            lo, g_lo = s, value
+            lo, g_lo, o_lo = s, value, trial
             if side == -1:
                 g_hi *= 0.5  # Illinois: halve the stale end's value
             side = -1
         else:
-            hi, g_hi = s, value
+            hi, g_hi, o_hi = s, value, trial
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    return best
+    if abs(g(o_lo)) <= abs(g(o_hi)):
+        return o_lo, lo, hi - lo
+    return o_hi, hi, hi - lo

@@ -50,10 +50,10 @@ points it winds around).
 import numpy as np
 
 from ..periodic.reversible import check_reversing, crossing_guess
-from ..periodic.spatial import correct_spatial
+from ..periodic.correction import correct_orbit
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
-from . import bifurcation as bif
+from . import arclength
 from .spatial_follow import follow_spatial_family, switch_branch, vertical_seed
 
 #: Defaults of the vertical family run that finds the branch point (as ``orbits data``).
@@ -146,9 +146,9 @@ def follow_reversible_family(state, period, mass_ratio, symmetry, count=60, step
     if direction not in (1, -1):
         raise InputError(f"direction must be 1 or -1, got {direction!r}")
     guess = crossing_guess(state, period, mass_ratio, symmetry)
-    orbit = correct_spatial(guess, period, mass_ratio, symmetric=symmetry,
-                            tol=options.get("tol", 1e-11))
-    tau = bif.tangent(orbit, symmetry)
+    orbit = correct_orbit(guess, period, mass_ratio, symmetry=symmetry,
+                          tol=options.get("tol", 1e-11))
+    tau = arclength.tangent(orbit, symmetry)
     tau = tau if direction * tau[6] >= 0.0 else -tau
     label = family or f"symmetric about the {symmetry}"
     options.setdefault("reach_family", True)

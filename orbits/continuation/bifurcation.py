@@ -1,13 +1,14 @@
-"""Bifurcations along a spatial family: tangent, location on the arclength, branch switching.
+"""Bifurcations along a family: critical values, step checks, branch switching (the tangent,
+the corrector step and the locator are :mod:`.arclength`'s).
 
 Critical values
 ---------------
 A nontrivial pair of the 6x6 monodromy with stability index ``nu`` (see
-:mod:`orbits.periodic.spatial`) meets the unit circle at ``exp(+-2 pi i p / q)`` where
+:mod:`orbits.periodic.spatial_stability`) meets the unit circle at ``exp(+-2 pi i p / q)`` where
 ``nu = cos(2 pi p / q)``: ``q = 1`` (``nu = +1``, a branch point: a family of the same period
 emanates), ``q = 2`` (``nu = -1``, period doubling), ``q >= 3`` (q-fold orbits bifurcate).  A
-crossing between two members is located by bisection (Illinois regula falsi) on the
-pseudo-arclength until the bracket is below :data:`LOCATE_ARCLENGTH` = 1e-10.
+crossing between two members is located by :func:`.arclength.locate` on the pseudo-arclength
+until the bracket is below 1e-10.
 
 Branch switching
 ----------------
@@ -19,39 +20,20 @@ of (M - I) restricted to the complement of the flow and of the family).  The fir
 the branch is predicted along it and corrected with the general (non-symmetric) corrector.
 """
 
+import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import spatial
-from ..periodic.spatial import Z_REFLECTION, arclength_condition, combine, newton_spatial, \
-    phase_condition, symmetric_phase_condition
-from ..plumbing.errors import NumericalFailure
 from ..periodic.reversible import fixed_set_distance
 from ..periodic.symmetric import image_distance, symmetry_error
+from ..plumbing.errors import NumericalFailure
+from .arclength import corrector_step, system_matrix, unknowns
 from .events import GAP_FRACTION, MAX_INDEX_CHANGE, TOUCH_DISTANCE, resonance_values
 
-#: Bracket width (pseudo-arclength, nondimensional) at which a crossing counts as located.
-LOCATE_ARCLENGTH = 1e-10
-#: Most corrector calls spent locating one crossing.
-LOCATE_ITERATIONS = 80
 #: A first branch member closer than this (relative half-period error) to z-symmetric has
 #: fallen back onto the z-symmetric family it left.
 SYMMETRY_REACHED = 1e-8
-
-
-@dataclass(frozen=True)
-class CorrectorSettings:
-    """Threshold, Newton updates, integrator tolerances and symmetry of a spatial corrector
-    (``symmetric``: False, True for z -> -z with a half-period shift, or 'xz-plane'/'x-axis'
-    for a reversing symmetry, :mod:`orbits.periodic.reversible`)."""
-
-    tol: float
-    max_iterations: int
-    rtol: float
-    atol: float
-    symmetric: bool
 
 
 def kind_of(critical):
@@ -63,57 +45,6 @@ def kind_of(critical):
     return f"resonance {critical.p}/{critical.q}"
 
 
-def unknowns(orbit):
-    return np.append(orbit.state, orbit.period)
-
-
-def system_matrix(orbit, symmetric):
-    """The 7x7 Jacobian (periodicity or half-period rows, phase row) at ``orbit``: its null
-    vector is the tangent of the family."""
-    mu, x0, t = orbit.mass_ratio, orbit.state, orbit.period
-    if isinstance(symmetric, str):  # a reversing symmetry: its 6 rows, no phase row needed
-        from ..periodic.reversible import system_matrix as reversible_matrix
-        return reversible_matrix(orbit, symmetric)
-    if symmetric:
-        from ..integrate import propagate_stm
-        run = propagate_stm(x0, 0.5 * t, mu)
-        top = np.column_stack([run.stm - Z_REFLECTION, 0.5 * spatial.acceleration(run.state, mu)])
-        phase = np.zeros(7)
-        phase[5] = 1.0
-    else:
-        f = spatial.acceleration(x0, mu)
-        top = np.column_stack([orbit.monodromy - np.eye(6), f])
-        phase = np.append(f / np.linalg.norm(f), 0.0)
-    return np.vstack([top, phase])
-
-
-def tangent(orbit, symmetric, previous=None, away_from=None):
-    """Unit tangent of the family at ``orbit`` in (X0, T), oriented along ``previous`` or, for
-    the first member, so that X0 moves away from ``away_from`` (default L4)."""
-    tau = np.linalg.svd(system_matrix(orbit, symmetric))[2][-1]
-    if previous is not None:
-        return tau if tau @ previous >= 0.0 else -tau
-    origin = spatial.l4_state(orbit.mass_ratio) if away_from is None else away_from
-    return tau if tau[:6] @ (orbit.state - origin) >= 0.0 else -tau
-
-
-def corrector_step(orbit, tau, ds, settings):
-    """Member at pseudo-arclength ``ds`` along ``tau`` from ``orbit`` (phase and arclength
-    conditions; symmetric or general per ``settings``)."""
-    z_prev = unknowns(orbit)
-    amp = orbit.amplitude
-    arclength = arclength_condition(tau, z_prev, ds, amp)
-    if isinstance(settings.symmetric, str):  # a reversing symmetry fixes the phase itself
-        conditions = arclength
-    else:
-        conditions = combine(symmetric_phase_condition() if settings.symmetric
-                             else phase_condition(orbit.state, orbit.mass_ratio), arclength)
-    guess = z_prev + ds * tau
-    return newton_spatial(guess[:6], guess[6], orbit.mass_ratio, conditions,
-                          settings.symmetric, settings.tol, settings.max_iterations,
-                          settings.rtol, settings.atol, collapse_distance=1e-3 * amp)
-
-
 def crossings(indices_old, indices_new, max_order):
     """The critical values crossed by each index component between two members:
     list of (distance from the old value, component, Critical), nearest first."""
@@ -123,46 +54,6 @@ def crossings(indices_old, indices_new, max_order):
             if (a - c.value) * (b - c.value) < 0.0:
                 out.append((abs(a - c.value), j, c))
     return sorted(out, key=lambda item: item[0])
-
-
-def locate(orbit, new, ds, g, step_to, width=LOCATE_ARCLENGTH, max_iterations=LOCATE_ITERATIONS,
-           refuse=None):
-    """Illinois bisection on s in (0, ds) for ``g(orbit(s)) = 0``, to a bracket below ``width``.
-
-    Returns ``(orbit, s, bracket)``: the member at the end of the final bracket with the smaller
-    ``|g|``, its arclength from ``orbit`` and the final bracket width.  A corrector failure, or
-    a trial orbit that ``refuse(trial)`` (optional) rejects as not on the family followed, ends
-    the search with the bracket reached.
-    """
-    lo, g_lo, o_lo = 0.0, g(orbit), orbit
-    hi, g_hi, o_hi = ds, g(new), new
-    side = 0
-    for _ in range(max_iterations):
-        if hi - lo <= width or g_lo == 0.0 or g_hi == 0.0:
-            break
-        s = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-        if not lo < s < hi or (hi - lo) < 1e3 * width:
-            s = 0.5 * (lo + hi)
-        try:
-            trial = step_to(s)
-        except NumericalFailure:
-            break
-        if refuse is not None and refuse(trial):
-            break
-        value = g(trial)
-        if value * g_lo > 0.0:
-            lo, g_lo, o_lo = s, value, trial
-            if side == -1:
-                g_hi *= 0.5
-            side = -1
-        else:
-            hi, g_hi, o_hi = s, value, trial
-            if side == 1:
-                g_lo *= 0.5
-            side = 1
-    if abs(g(o_lo)) <= abs(g(o_hi)):
-        return o_lo, lo, hi - lo
-    return o_hi, hi, hi - lo
 
 
 def off_family(orbit, new, ds, component):
@@ -184,7 +75,11 @@ def off_family(orbit, new, ds, component):
 def branch_direction(orbit, family_tangent):
     """Unit direction of the emanating family at a branch point: the vector of the
     two-dimensional (near-)null space of the general system matrix orthogonal to
-    ``family_tangent``, with its smallest singular value ratio (the null-space quality)."""
+    ``family_tangent``, with its smallest singular value ratio (the null-space quality).
+
+    Its sign does not come from the SVD (whose signs are arbitrary and flip with rounding):
+    the state component of largest magnitude is positive, so a ``side`` names the same half
+    of the branch from run to run."""
     mat = system_matrix(orbit, symmetric=False)
     _, sv, vt = np.linalg.svd(mat)
     span = vt[-2:]
@@ -193,14 +88,14 @@ def branch_direction(orbit, family_tangent):
     v = span[0] - (span[0] @ t) * t
     if np.linalg.norm(v) < 1e-3:
         v = span[1] - (span[1] @ t) * t
+    k = int(np.argmax(np.abs(v[:-1])))
+    v = v if v[k] > 0.0 else -v
     return v / np.linalg.norm(v), float(sv[-2] / sv[0])
 
 
 def first_branch_member(orbit, direction, ds, settings):
     """Predict ``z + ds v`` and correct with the general corrector along ``v``."""
-    general = CorrectorSettings(settings.tol, settings.max_iterations, settings.rtol,
-                                settings.atol, False)
-    return corrector_step(orbit, direction, ds, general)
+    return corrector_step(orbit, direction, ds, dataclasses.replace(settings, symmetric=False))
 
 
 # -- step checks of the spatial follower ------------------------------------------------
@@ -238,14 +133,6 @@ def index_problem(critical, last_step=0.0):
     return problem
 
 
-def neighbourhood_problem(old, new, ds):
-    """A step check refusing a member farther than twice the step from the previous one
-    in (X0, T): the corrector jumped to another branch."""
-    if np.linalg.norm(unknowns(new) - unknowns(old)) > 2.0 * ds:
-        return "corrector left the predictor's neighbourhood"
-    return None
-
-
 def reversible_kind(orbit, tau, symmetry):
     """'pitchfork (G)' when the new direction at a +1 crossing of a G-symmetric family leaves
     the fixed set of G (a symmetry-breaking pitchfork: the branch and its G-image emanate),
@@ -274,8 +161,8 @@ def first_member(orbit, direction, step, settings):
 
 def fell_back(parent, first):
     """A first branch member as symmetric as its (symmetric) parent family's."""
-    if isinstance(parent.symmetric, str):
+    if parent.shooting in ("xz-plane", "x-axis"):
         return image_distance(first.state, first.period, first.mass_ratio,
-                              parent.symmetric).distance < SYMMETRY_REACHED
-    return bool(parent.symmetric) and symmetry_error(first.state, first.period,
+                              parent.shooting).distance < SYMMETRY_REACHED
+    return parent.shooting == "z" and symmetry_error(first.state, first.period,
                                                      first.mass_ratio) < SYMMETRY_REACHED

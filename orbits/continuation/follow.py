@@ -36,6 +36,8 @@ from .seed import linear_seed
 #: Newton updates allowed to the seed's correction at least (a seed is a rougher guess than a
 #: predicted member).
 SEED_MAX_ITERATIONS = 25
+#: A signed mirror defect this small ends the location of a pitchfork (see :func:`_end_at`).
+MIRROR_TOLERANCE = 1e-7
 
 
 def _check_parameters(mu, family, count, step, max_jacobi_change, seed_state, seed_period,
@@ -168,7 +170,7 @@ def _follow(params, max_iterations, progress):
             new, ds = controller.advance(orbit, tau)
         except StepUnderflow as exc:
             return finish(classifier.failure_stop(exc.step, len(members), orbit, exc.cause))
-        tau_new = arclength.tangent(new, tau)
+        tau_new = arclength.tangent(new, previous=tau)
         rate_new = arclength.jacobi_slope(new, tau_new)
         event = classifier.classify(orbit, new, (rate, rate_new))
         if event is not None:
@@ -206,7 +208,7 @@ def _end_at(event, classifier, orbit, new, tau, s, ds, corrector, add, count):
     (``count`` members so far, ``orbit`` at arclength ``s``, step ``ds``) and return the stop."""
     if event.kind == "crossing":
         target = event.critical.value
-        located, s_located = arclength.locate_crossing(
+        located, s_located, _ = arclength.locate(
             orbit, new, ds, lambda o: classifier.indices(o)[event.component] - target,
             lambda s_trial: corrector(orbit, tau, s_trial))
         return classifier.crossing_stop(event.critical, count, add(located, s + s_located))
@@ -216,14 +218,19 @@ def _end_at(event, classifier, orbit, new, tau, s, ds, corrector, add, count):
         # (a pitchfork: there the null space of the tangent system is two-dimensional and
         # dC/ds is ill-conditioned), else by dC/ds itself (a fold)
         reference = _mirror_image(orbit).defect
+        tolerance = 0.0
         if float(_mirror_image(new).defect @ reference) < 0.0:
             def g(o):
                 return float(_mirror_image(o).defect @ reference)
+            # the defect vanishes along the whole symmetric family crossing there: the first
+            # trial that reaches it is the pitchfork
+            tolerance = MIRROR_TOLERANCE
         else:
             def g(o):
                 return arclength.jacobi_rate(o, tau)
-        located, s_located = arclength.locate_crossing(
-            orbit, new, ds, g, lambda s_trial: corrector(orbit, tau, s_trial))
+        located, s_located, _ = arclength.locate(
+            orbit, new, ds, g, lambda s_trial: corrector(orbit, tau, s_trial),
+            tolerance=tolerance)
         add(located, s + s_located)
         return classifier.turning_stop(count, located, _mirror_image(located).distance)
     add(new, s + ds)

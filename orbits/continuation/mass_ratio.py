@@ -17,7 +17,10 @@ import numpy as np
 
 from ..model import cr3bp
 from .. import periodic
-from ..periodic import PeriodicOrbit, newton_periodic
+from ..model.problem import CR3BP
+from ..periodic import PeriodicOrbit
+from ..periodic.newton import newton
+from ..periodic.conditions import combine, jacobi_condition, phase_condition
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 
@@ -113,7 +116,7 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
     rtol, atol = periodic.check_correction_tolerances(rtol, atol)
 
     family = nearest_family(orbit)
-    excess = _jacobi_l4(mu0) - orbit.jacobi_constant
+    excess = CR3BP(mu0, 2).integral_at_equilibrium - orbit.jacobi_constant
     distance = float(np.linalg.norm(orbit.state[:2] - cr3bp.l4_position(mu0)))
     path = []
     history = [(math.log(mu0), orbit.state - cr3bp.l4_state(mu0),
@@ -122,10 +125,11 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
         mu = mu_to if k == steps else \
             math.exp(math.log(mu0) + (math.log(mu_to) - math.log(mu0)) * k / steps)
         guess, period = _predict(history, mu, family)
-        conditions = _conditions(guess, mu, fix, excess, distance)
+        model = CR3BP(mu, 2)
+        conditions = _conditions(model, guess, fix, excess, distance)
         try:
-            current = newton_periodic(guess, period, mu, conditions, free_period=True, tol=tol,
-                                      max_iterations=max_iterations, rtol=rtol, atol=atol)
+            current = newton(model, guess, period, conditions, free_period=True, tol=tol,
+                             max_iterations=max_iterations, rtol=rtol, atol=atol)
         except NumericalFailure as exc:
             raise NumericalFailure(f"mass-ratio continuation failed at mu = {mu:.12g} "
                                    f"(step {k} of {steps}): {exc}", mass_ratio=mu,
@@ -135,11 +139,6 @@ def continue_in_mass_ratio(orbit, mass_ratio, steps=10, fix="distance", tol=1e-1
         history.append((math.log(mu), current.state - cr3bp.l4_state(mu),
                         current.period * frequency_scale(mu, family)))
     return tuple(path)
-
-
-def _jacobi_l4(mu):
-    """Jacobi constant of L4 at rest."""
-    return float(cr3bp.jacobi_constant(cr3bp.l4_state(mu), mu))
 
 
 def _predict(history, mu, family):
@@ -154,21 +153,20 @@ def _predict(history, mu, family):
     return cr3bp.l4_state(mu) + disp, scaled / frequency_scale(mu, family)
 
 
-def _conditions(guess, mu, fix, excess, distance):
+def _conditions(model, guess, fix, excess, distance):
     """The extra rows of the correction at ``mu``: the phase section through the guess and
     either ``C = C_L4(mu) - excess`` ('jacobi') or ``|r - r_L4| = distance`` ('distance')."""
-    section = periodic.section_conditions(
-        guess, mu, jacobi_constant=_jacobi_l4(mu) - excess if fix == "jacobi" else None,
-        name="the predicted state")
+    phase = phase_condition(model, guess, name="the predicted state")
     if fix == "jacobi":
-        return section
-    pos_l4 = cr3bp.l4_position(mu)
+        return combine(phase, jacobi_condition(model, guess,
+                                               model.integral_at_equilibrium - excess))
+    pos_l4 = model.equilibrium[:2]
 
-    def conditions(x, t, amp):
-        rows, grads = section(x, t, amp)
+    def radius(x, _t, amp):
         rel = x[:2] - pos_l4
         r = np.linalg.norm(rel)
-        return (np.append(rows, (r - distance) / amp),
-                np.vstack([grads, np.concatenate([rel / r, [0.0, 0.0, 0.0]]) / amp]))
+        return (np.array([(r - distance) / amp]),
+                np.concatenate([rel / r, [0.0, 0.0, 0.0]])[None, :] / amp)
 
-    return conditions
+    radius.rounding = lambda amp: 0.0
+    return combine(phase, radius)

@@ -115,22 +115,22 @@ def locate_pitchfork(orbit, symmetry, settings, index=None):
 
     Returns
     -------
-    (SpatialOrbit, bracket, tangent, component) or None
+    (PeriodicOrbit, bracket, tangent, component) or None
         The pitchfork orbit (corrected with the reversing symmetry), the final bracket, the
         symmetric family's tangent there (7,) and which index crossed; None if no crossing
         lies within :data:`PITCHFORK_STEPS` steps either way.
     """
     from ..periodic.reversible import crossing_guess
-    from ..periodic.spatial import correct_spatial
+    from ..periodic.correction import correct_orbit
     from ..plumbing.errors import NumericalFailure
-    from . import bifurcation as bif
+    from . import arclength
 
     mu = orbit.mass_ratio
-    sym = bif.CorrectorSettings(settings.tol, settings.max_iterations, settings.rtol,
+    sym = arclength.CorrectorSettings(settings.tol, settings.max_iterations, settings.rtol,
                                 settings.atol, symmetry)
     guess = crossing_guess(orbit.state, orbit.period, mu, symmetry)
-    start = correct_spatial(guess, orbit.period, mu, symmetric=symmetry, tol=settings.tol,
-                            rtol=settings.rtol, atol=settings.atol)
+    start = correct_orbit(guess, orbit.period, mu, symmetry=symmetry, tol=settings.tol,
+                          rtol=settings.rtol, atol=settings.atol)
     if index is None:
         j = int(np.argmin(np.abs(start.stability.indices - 1.0)))
 
@@ -139,32 +139,25 @@ def locate_pitchfork(orbit, symmetry, settings, index=None):
     else:
         def g(o):
             return float(index(o) - 1.0)
-    tau0 = bif.tangent(start, symmetry)
+    tau0 = arclength.tangent(start, symmetry)
     for sign in (1.0, -1.0):
         o, tau = start, sign * tau0
         for _ in range(PITCHFORK_STEPS):
             try:
-                new = bif.corrector_step(o, tau, PITCHFORK_STEP, sym)
+                new = arclength.corrector_step(o, tau, PITCHFORK_STEP, sym)
             except NumericalFailure:
                 break
             if g(new) * g(o) <= 0.0:
-                located, _, bracket = bif.locate(
+                located, _, bracket = arclength.locate(
                     o, new, PITCHFORK_STEP, g,
-                    lambda s, o=o, tau=tau: bif.corrector_step(o, tau, s, sym))
+                    lambda s, o=o, tau=tau: arclength.corrector_step(o, tau, s, sym))
                 if index is not None:  # the component holding the watched index
                     j = int(np.argmin(np.abs(located.stability.indices - index(located))))
-                return located, bracket, bif.tangent(located, symmetry, tau), j
+                return located, bracket, arclength.tangent(located, symmetry, tau), j
             if abs(g(new)) > abs(g(o)):
                 break  # moving away from +1: the other way
-            o, tau = new, bif.tangent(new, symmetry, tau)
+            o, tau = new, arclength.tangent(new, symmetry, tau)
     return None
-
-
-def jacobi_rate(orbit, tau):
-    """``dC/ds`` of a spatial orbit along the unit tangent ``tau`` (X0, T) of its family (C is
-    constant along the orbit, so the phase does not enter)."""
-    from ..periodic.spatial import jacobi_gradient
-    return float(jacobi_gradient(orbit.state, orbit.mass_ratio) @ tau[:6])
 
 
 def planar_turning(orbit, new, tau, ds, settings):
@@ -185,7 +178,7 @@ def planar_turning(orbit, new, tau, ds, settings):
         bracket, ``(tangent, component)`` of the pitchfork (None for a fold) and the located
         orbit's relative distance from its mirror image.
     """
-    from . import bifurcation as bif
+    from . import arclength
 
     mu = orbit.mass_ratio
     old_d, new_d = (image_distance(o.state, o.period, mu, "x-axis") for o in (orbit, new))
@@ -199,9 +192,9 @@ def planar_turning(orbit, new, tau, ds, settings):
             if symmetric < SYMMETRIC_TOLERANCE:
                 s = ds * old_d.distance / (old_d.distance + new_d.distance)
                 return located, s, bracket, (fork_tangent, j), symmetric
-    located, s, bracket = bif.locate(
-        orbit, new, ds, lambda o: jacobi_rate(o, bif.tangent(o, settings.symmetric, tau)),
-        lambda trial: bif.corrector_step(orbit, tau, trial, settings))
+    located, s, bracket = arclength.locate(
+        orbit, new, ds, lambda o: arclength.jacobi_slope(o, arclength.tangent(o, settings.symmetric, tau)),
+        lambda trial: arclength.corrector_step(orbit, tau, trial, settings))
     symmetric = image_distance(located.state, located.period, mu, "x-axis").distance
     return located, s, bracket, None, symmetric
 
@@ -230,11 +223,11 @@ def planar_crossing(orbit, new, tau, ds, settings):
     (located, s, bracket)
         The located orbit, its arclength from ``orbit`` and the final bracket.
     """
-    from . import bifurcation as bif
+    from . import arclength
 
     k = OUT_OF_PLANE_COMPONENT[settings.symmetric]
-    return bif.locate(orbit, new, ds, lambda o: float(o.state[k]),
-                      lambda trial: bif.corrector_step(orbit, tau, trial, settings))
+    return arclength.locate(orbit, new, ds, lambda o: float(o.state[k]),
+                      lambda trial: arclength.corrector_step(orbit, tau, trial, settings))
 
 
 #: Secant updates (in x0 along the planar family) of :func:`planar_branch_point`, first step
@@ -259,7 +252,8 @@ def planar_branch_point(orbit, settings):
     equations plus ``z0 = 0`` (or ``vz0 = 0``) and ``x0`` fixed (regular on the planar family
     even at the branch point, where the reversible system alone has a two-dimensional null
     space).  Returns the orbit; NumericalFailure if the secant does not converge."""
-    from ..periodic.spatial import newton_spatial
+    from ..model.problem import CR3BP
+    from ..periodic.newton import newton
     from ..plumbing.errors import NumericalFailure
 
     k = OUT_OF_PLANE_COMPONENT[settings.symmetric]
@@ -270,9 +264,9 @@ def planar_branch_point(orbit, settings):
         guess = near.state.copy()
         guess[[0, k]] = x, 0.0
         fix = lambda s, t, amp: (np.array([s[k], s[0] - x]) / amp, grads / amp)  # noqa: E731
-        return newton_spatial(guess, near.period, near.mass_ratio, fix, settings.symmetric,
-                              settings.tol, settings.max_iterations, settings.rtol,
-                              settings.atol)
+        return newton(CR3BP(near.mass_ratio, 3), guess, near.period, fix, settings.symmetric,
+                      tol=settings.tol, max_iterations=settings.max_iterations,
+                      rtol=settings.rtol, atol=settings.atol)
 
     a = member(orbit.state[0], orbit)
     b = member(orbit.state[0] + BRANCH_SECANT_STEP, a)

@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import integrate
 from ..model import spatial
+from ..periodic.shooting import symmetric_of
 from ..plumbing import files
 from ..plumbing.results import Result, csv_text, jsonable
 
@@ -73,7 +74,7 @@ class SpatialMember(Result):
     complex_quadruplet : bool
     in_plane_index, out_of_plane_index : float
         Labelled indices (NaN where the split is not defined, see
-        :func:`orbits.periodic.spatial.spatial_stability`).
+        :func:`orbits.periodic.spatial_stability.spatial_stability`).
     z_amplitude, max_distance, min_primary_distance : float
         ``max |z|``, the largest distance from L4 and the smallest from either primary.
     closure_error : float
@@ -112,7 +113,7 @@ class SpatialMember(Result):
         *geometry, near1, near2 = orbit_geometry(orbit.state, orbit.period, orbit.mass_ratio)
         return cls(orbit.state, orbit.period, orbit.jacobi_constant, st.indices,
                    st.complex_quadruplet, st.in_plane_index, st.out_of_plane_index, *geometry,
-                   orbit.closure_error, orbit.symmetric, orbit.iterations, arclength, near1,
+                   orbit.closure_error, symmetric_of(orbit.shooting), orbit.iterations, arclength, near1,
                    near2)
 
     def csv_row(self):

@@ -29,11 +29,13 @@ import numpy as np
 
 from ..model import cr3bp
 from ..periodic.reversible import check_reversing
-from ..periodic.spatial import correct_spatial
+from ..periodic.correction import correct_orbit
+from ..periodic.shooting import shooting_of
 from ..periodic.symmetric import image_distance, mirror_orbit
 from ..plumbing import checks
 from ..plumbing.errors import ContinuationWarning, InputError
 from ..plumbing.results import issue_warnings
+from . import arclength
 from . import bifurcation as bif
 from . import reach
 from .arclength import MIN_STEP_FRACTION, StepController, StepUnderflow
@@ -82,7 +84,7 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         Stop after the first member outside [low, high].
     collision_radius : float
         Stop at a member passing closer than this to a primary (nondimensional).
-    start : (SpatialOrbit, ndarray (7,)), optional
+    start : (PeriodicOrbit, ndarray (7,)), optional
         Start from this corrected orbit and tangent instead of correcting the seed (branch
         switching, :func:`switch_branch`; then ``reach_family`` defaults to True).
     tol, max_iterations, rtol, atol
@@ -128,7 +130,7 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         symmetric = check_reversing(symmetric)
     else:
         symmetric = bool(symmetric)
-    settings = bif.CorrectorSettings(checks.check_tolerance("tol", tol),
+    settings = arclength.CorrectorSettings(checks.check_tolerance("tol", tol),
                                      checks.check_integer("max_iterations", max_iterations),
                                      rtol, atol, symmetric)
     params = dict(mass_ratio=mu, family=family, count=count, step=step, symmetric=symmetric,
@@ -138,9 +140,10 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
     if start is None:
         params["seed_state"] = [float(v) for v in seed_state]
         params["seed_period"] = float(seed_period)
-        orbit = correct_spatial(seed_state, seed_period, mu, symmetric=symmetric, tol=tol,
-                                rtol=rtol, atol=atol)
-        tau = bif.tangent(orbit, symmetric)
+        shooting = shooting_of(symmetric)
+        orbit = correct_orbit(seed_state, seed_period, mu, tol=tol, rtol=rtol, atol=atol,
+                              symmetry=None if shooting == "full" else shooting)
+        tau = arclength.tangent(orbit, symmetric)
     else:
         orbit, tau = start
     run = _Run(mu, family, params, settings, max_resonance_order, stop_at, progress, known)
@@ -179,15 +182,15 @@ class _Run:
                              self.reached)
 
     def corrector(self, orbit, tau, ds):
-        return bif.corrector_step(orbit, tau, ds, self.settings)
+        return arclength.corrector_step(orbit, tau, ds, self.settings)
 
     def go(self, orbit, tau, step, count, max_distance, jacobi_range, radius, branch):
         critical = resonance_values(self.max_order)
         last_step = 2.0 * MIN_STEP_FRACTION * step  # the controller's last try before it fails
-        controller = StepController(step, self.corrector, [bif.neighbourhood_problem,
+        controller = StepController(step, self.corrector, [arclength.neighbourhood_problem,
                                                            bif.index_problem(critical, last_step)])
         s, jacobi_sign = 0.0, 0.0
-        rate = reach.jacobi_rate(orbit, tau) if self.turning else 0.0
+        rate = arclength.jacobi_slope(orbit, tau) if self.turning else 0.0
         self.add(orbit, 0.0)
         while len(self.members) < count:
             try:
@@ -196,9 +199,9 @@ class _Run:
                 return self.finish("failure", f"the correction failed at the smallest step "
                                               f"{exc.step:.3g} after {len(self.members)} members "
                                               f"(C = {orbit.jacobi_constant:.12g}): {exc.cause}")
-            tau_new = bif.tangent(new, self.settings.symmetric, tau)
+            tau_new = arclength.tangent(new, self.settings.symmetric, tau)
             if self.turning:
-                rate_new = reach.jacobi_rate(new, tau_new)
+                rate_new = arclength.jacobi_slope(new, tau_new)
                 if rate * rate_new < 0.0:  # the turning point ends the family (first)
                     return self.turn(orbit, new, tau, ds, s)
                 rate = rate_new
@@ -237,7 +240,7 @@ class _Run:
             return None  # the real part of a complex quadruplet: no multiplier on the circle
         for _, j, c in bif.crossings(orbit.stability.indices, new.stability.indices,
                                      self.max_order):
-            located, s_loc, bracket = bif.locate(
+            located, s_loc, bracket = arclength.locate(
                 orbit, new, ds, lambda o, j=j, c=c: o.stability.indices[j] - c.value,
                 lambda trial: self.corrector(orbit, tau, trial),
                 refuse=bif.off_family(orbit, new, ds, j))
@@ -285,7 +288,7 @@ class _Run:
                          f"{located.stability.indices[j]:.12g}")
             else:
                 ref = old[g].defect
-                located, s_loc, bracket = bif.locate(
+                located, s_loc, bracket = arclength.locate(
                     orbit, new, ds,
                     lambda o, g=g, ref=ref: float(image_distance(o.state, o.period, self.mu,
                                                                  g).defect @ ref),
@@ -363,7 +366,8 @@ def switch_branch(fam, which=0, step=0.02, side=1, **options):
     step : float
         First step along the new direction and largest step of the branch.
     side : {1, -1}
-        Which of the two directions to take.
+        Which of the two directions to take: 1 along the branch direction whose state
+        component of largest magnitude is positive (:func:`.bifurcation.branch_direction`).
     **options
         Passed to :func:`follow_spatial_family` (count, stop_at, ...); the branch is followed
         with the general corrector.
@@ -386,7 +390,7 @@ def switch_branch(fam, which=0, step=0.02, side=1, **options):
 
 def branch_from(orbit, family_tangent, step=0.02, side=1, **options):
     """Follow the family emanating at the branch point ``orbit`` (a corrected
-    :class:`~orbits.periodic.spatial.SpatialOrbit`) of a family whose tangent there is
+    :class:`~orbits.periodic.PeriodicOrbit`) of a family whose tangent there is
     ``family_tangent`` (7,); see :func:`switch_branch`.  ``options['parent']`` names the
     family of ``orbit`` (default 'parent'); unless ``options['known']`` is given, the branch
     point and its mirror image (about L5) are the known orbits of 'reached_family'."""
@@ -400,11 +404,11 @@ def branch_from(orbit, family_tangent, step=0.02, side=1, **options):
         raise InputError(f"side must be 1 or -1, got {side!r}")
     direction, quality = bif.branch_direction(orbit, np.asarray(family_tangent, dtype=float))
     direction = side * direction
-    settings = bif.CorrectorSettings(options.get("tol", 1e-11), options.get("max_iterations", 10),
+    settings = arclength.CorrectorSettings(options.get("tol", 1e-11), options.get("max_iterations", 10),
                                      options.get("rtol", 1e-13), options.get("atol", 1e-13),
                                      False)
     first = bif.first_member(orbit, direction, step, settings)
-    tau = bif.tangent(first, False, direction)
+    tau = arclength.tangent(first, False, direction)
     label = options.pop("family", "branch")
     result = follow_spatial_family(orbit.mass_ratio, label, None, None, step=step,
                                    symmetric=False, start=(first, tau), **options)

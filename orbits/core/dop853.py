@@ -187,7 +187,7 @@ def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y
     y_new = buf[24]
     work = buf[25]
     scale = buf[26]
-    for i in range(n):  # a loop, not y[:] = y0: the slice's shape check compiles ~6 s of
+    for i in range(n):  # a loop, not y[:] = y0: the slice's shape check compiles a lot of
         y[i] = y0[i]    # error-message formatting
     n_times = times.shape[0]
 

@@ -3,9 +3,9 @@
 ``taylor_run`` / ``dop853_run`` integrate one vector; ``taylor_batch`` / ``dop853_batch`` run
 independent single runs over the rows of a 2-D array, one after the other, with the GIL
 released (no samples, no events): :func:`orbits.integrate.propagate_batch` runs slices of a
-batch on threads.  (Not ``prange``: its parfor lowering cost about 15 s of cold compile for
-the two batch kernels, and threads over slices are as fast.)  The Taylor field works centred
-on L4 (:mod:`orbits.core.series`); ``taylor_run`` shifts in and out around the stepper, every
+batch on threads.  (Not ``prange``: its parfor lowering adds much compile time to the two
+batch kernels, and threads over slices are as fast.)  The Taylor field works centred on L4
+(:mod:`orbits.core.series`); ``taylor_run`` shifts in and out around the stepper, every
 argument is barycentric, and it also writes ``y_move``, the final minus the initial vector
 formed in the centred coordinates (exact to well below ulp(X) when the closure is small).  The
 field is :func:`orbits.core.series.cr3bp` / :func:`orbits.core.fields.cr3bp`, chosen inside by
@@ -13,9 +13,10 @@ the vector length (4 planar, 20 planar + STM, 6 spatial, 42 spatial + STM), so t
 compiled functions in all (compile time grows with every entry point: each one re-optimises
 everything it calls).  Calls pass ``np.int64(0)``, not the literal ``0``, to jitted
 functions: numba compiles a specialisation of the callee, and of all it calls, per literal
-value (that was about 7 s of the Taylor batch's cold compile).  The deliberate literal is
-``npos`` of the recurrences in :func:`orbits.core.series.cr3bp`: a run-time value there saved
-about 2 s of compile but measured 8% slower Taylor steps.
+value.  The deliberate literal is ``npos`` of the recurrences in
+:func:`orbits.core.series.cr3bp`: a run-time value there would compile faster but makes the
+Taylor steps slower (``python benchmarks/bench_compile.py`` and
+``python benchmarks/bench_integrate.py`` measure the two sides).
 
 Batch outputs: ``stats[k] = (status, steps, rejected, evaluations)``, ``t_out[k]`` the time
 reached, ``err_out[k]`` the error estimate (Taylor; 0 for DOP853).

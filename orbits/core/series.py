@@ -15,7 +15,7 @@ coordinates the field sums O(1) terms that cancel near L4 (``x - g1 (x + mu) - g
 mu)``), so every evaluation carries an absolute rounding noise of about 1e-16 while the
 accelerations are only ``~ omega^2 |d|``, and the state itself is rounded to ulp(0.5) at every
 evaluation point; over the long periods of small mass ratios (T ~ 1390 at Sun-Earth) that noise
-drives a phase drift 100-1000 times the true closure of the orbits being verified.  Centred,
+drives a phase drift far larger than the true closure of the orbits being verified.  Centred,
 every term below is O(|d|) near L4 and rounds relative to |d|.
 
 Field (derived here).  The primaries are at distance 1 from L4: with offsets
@@ -113,7 +113,7 @@ def _inverse_cube(s, u_offsets):
 # update) and each computes several independent sums at once, for instruction-level
 # parallelism.  Each function runs all the levels k of its part in one call: a call of a
 # compiled function with array arguments costs two atomic reference-count updates per array,
-# and one call per level made the recurrences 1.2-1.3 times slower.  (The state rows need
+# which one call per level would pay at every level.  (The state rows need
 # nothing of the STM, and level k of the Hessian and the STM only levels <= k of the state,
 # so the parts run one after the other.)
 @njit(**_SERIES_JIT)

@@ -44,11 +44,11 @@ term (truncation), the rounding of the increment ``delta`` and that of the field
 the rounded (centred) state ``x``, summed linearly.  The linear sum stands for the linear
 growth of rounding errors along the track of a stable orbit (an energy error becomes a phase
 drift): measured against heyoka in quadruple precision on L4 orbits (Earth-Moon to Sun-Earth,
-T from 6 to 1400, ``benchmarks/bench_honesty.py``, on two machines), it is 0.4 to 34 times
-the true error (the large ratios on short arcs, where the truncation term dominates and is
-pessimistic; the smallest on T ~ 1400).  It does not model exponential growth: on unstable
-arcs or close approaches the error can be larger.  (The earlier estimate, without the
-``2 |x|`` term, was 1e-4 to 1.1 times the truth.)
+T from 6 to 1400, ``python benchmarks/bench_honesty.py``), it is 0.4 to 34 times the true
+error (the large ratios on short arcs, where the truncation term dominates and is
+pessimistic; the smallest on T ~ 1400).  Without the ``2 |x|`` term it would underestimate
+the error of long arcs.  It does not model exponential growth: on unstable arcs or close
+approaches the error can be larger.
 """
 
 import math

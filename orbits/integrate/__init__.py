@@ -25,7 +25,7 @@ of the accumulated local error (see :mod:`orbits.core.taylor`).  ``method="DOP85
 Tolerances
 ----------
 One package-wide default, :data:`DEFAULT_RTOL` = :data:`DEFAULT_ATOL` = 1e-15 (verification at
-the double-precision floor: Taylor order 19, at most about 1.4 times the cost of 1e-13; other
+the double-precision floor: Taylor order 19 against 16 at 1e-13, a modest extra cost; other
 modules import it).  ``rtol`` and ``atol`` must lie in (0, 1e-3): looser values are refused
 (nothing in this package verifies anything at 1e-3).  ``rtol`` below the method's floor
 (:data:`TAYLOR_RTOL_FLOOR` = eps = 2.2e-16; :data:`RTOL_FLOOR` = 100 eps for DOP853, scipy's

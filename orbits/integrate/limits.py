@@ -15,9 +15,10 @@ STATUS_MESSAGES = {
 DEFAULT_RTOL = DEFAULT_ATOL = 1e-15
 #: Tolerances of the verification of periodic orbits (closure, correction): the Taylor
 #: method's rtol is relative to |X - X_L4| and atol absolute in the L4-centred frame, so 1e-17
-#: keeps small orbits in relative mode.  With them the reported closure is within a factor 2.1
-#: of the truth on 72 held-out orbits at four mass ratios, against up to 119 at 1e-13
-#: (``python benchmarks/bench_honesty.py``).
+#: keeps small orbits in relative mode.  Calibration (``python benchmarks/bench_honesty.py``:
+#: held-out series orbits at four mass ratios, truth in quadruple precision): with them the
+#: reported closure is within a factor 2 of the truth wherever the true closure is above the
+#: double-precision floor (1e-14); at 1e-13 (``--tol 1e-13``) it is off by two orders of magnitude.
 VERIFY_RTOL, VERIFY_ATOL = 1e-15, 1e-17
 DEFAULT_MAX_STEPS = 1_000_000
 DEFAULT_MIN_RADIUS = 1e-6

@@ -37,10 +37,10 @@ class Propagation(Result):
         (the next Taylor term), the rounding of the increment and the rounding of the field
         evaluation (``eps |x|``, x centred on L4), plus the rounding of the final state.  The
         linear sum models the linear along-track growth of errors on stable orbits: against
-        quadruple precision on L4 orbits (T = 6 to 1400) it was 0.4 to 34 times the true
-        error (``benchmarks/bench_honesty.py``, two machines).  It does not model exponential growth, so
-        on sensitive arcs (close approaches, unstable orbits over many e-folding times) the
-        true error can be larger.  None for DOP853 (no global estimate).
+        quadruple precision on L4 orbits (T = 6 to 1400) it is 0.4 to 34 times the true
+        error (``python benchmarks/bench_honesty.py``).  It does not model exponential
+        growth, so on sensitive arcs (close approaches, unstable orbits over many e-folding
+        times) the true error can be larger.  None for DOP853 (no global estimate).
     rtol, atol : float
         The tolerances used (rtol after raising to the method's floor).
     method : str

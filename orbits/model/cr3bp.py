@@ -36,6 +36,7 @@ import math
 import numpy as np
 
 from ..plumbing.checks import check_finite, check_number, check_state, check_states
+from .problem import CR3BP
 from ..plumbing.errors import InputError
 
 #: Routh's critical mass ratio: L4 is linearly stable only for mu below it.
@@ -121,7 +122,7 @@ def collinear_points(mass_ratio):
 
 def l4_state(mass_ratio):
     """The equilibrium state (x, y, vx, vy) of L4."""
-    return np.concatenate([l4_position(mass_ratio), [0.0, 0.0]])
+    return CR3BP(check_mass_ratio(mass_ratio), 2).equilibrium
 
 
 def effective_potential(position, mass_ratio):
@@ -130,28 +131,19 @@ def effective_potential(position, mass_ratio):
     p = check_finite("position", position)
     if p.ndim == 0 or p.shape[-1] != 2:
         raise InputError(f"position must have shape (..., 2) for (x, y), got shape {p.shape}")
-    x, y = p[..., 0], p[..., 1]
-    r1 = np.hypot(x + mu, y)
-    r2 = np.hypot(x - 1.0 + mu, y)
-    return 0.5 * (x * x + y * y) + (1.0 - mu) / r1 + mu / r2
+    return CR3BP(mu, 2).potential(p)
 
 
 def jacobi_constant(state, mass_ratio):
     """Jacobi constant C = 2 Omega - v^2 of states ``(..., 4)`` in the synodic frame."""
     s = check_states(state)
-    return 2.0 * effective_potential(s[..., :2], mass_ratio) - (s[..., 2] ** 2 + s[..., 3] ** 2)
+    return CR3BP(check_mass_ratio(mass_ratio), 2).first_integral(s)
 
 
 def acceleration(state, mass_ratio):
-    """Time derivative (vx, vy, ax, ay) of a synodic state (reference NumPy implementation)."""
+    """Time derivative (vx, vy, ax, ay) of a synodic state (4,) (the model's field)."""
     mu = check_mass_ratio(mass_ratio)
-    x, y, vx, vy = check_state(state)
-    dx1, dx2 = x + mu, x - 1.0 + mu
-    r1c = (dx1 * dx1 + y * y) ** 1.5
-    r2c = (dx2 * dx2 + y * y) ** 1.5
-    ax = x + 2.0 * vy - (1.0 - mu) * dx1 / r1c - mu * dx2 / r2c
-    ay = y - 2.0 * vx - (1.0 - mu) * y / r1c - mu * y / r2c
-    return np.array([vx, vy, ax, ay])
+    return CR3BP(mu, 2).field(check_state(state))
 
 
 def l4_hessian(mass_ratio):

@@ -21,11 +21,11 @@ N1, N2 are even and N3 is odd in zeta (the paper's Eq. 40 with its third variabl
 """
 
 from dataclasses import dataclass
-import math
 
 import numpy as np
 
 from . import cr3bp
+from .problem import CR3BP
 from ..plumbing.checks import check_finite
 from ..plumbing.errors import InputError
 
@@ -41,8 +41,7 @@ def check_spatial_states(states, name="state"):
 
 def l4_state(mass_ratio):
     """The equilibrium state (x, y, z, vx, vy, vz) of L4: (1/2 - mu, sqrt(3)/2, 0, 0, 0, 0)."""
-    mu = cr3bp.check_mass_ratio(mass_ratio)
-    return np.array([0.5 - mu, math.sqrt(3.0) / 2.0, 0.0, 0.0, 0.0, 0.0])
+    return CR3BP(cr3bp.check_mass_ratio(mass_ratio), 3).equilibrium
 
 
 def effective_potential(position, mass_ratio):
@@ -51,30 +50,20 @@ def effective_potential(position, mass_ratio):
     p = check_finite("position", position)
     if p.ndim == 0 or p.shape[-1] != 3:
         raise InputError(f"position must have shape (..., 3) for (x, y, z), got shape {p.shape}")
-    x, y, z = p[..., 0], p[..., 1], p[..., 2]
-    r1 = np.sqrt((x + mu) ** 2 + y * y + z * z)
-    r2 = np.sqrt((x - 1.0 + mu) ** 2 + y * y + z * z)
-    return 0.5 * (x * x + y * y) + (1.0 - mu) / r1 + mu / r2
+    return CR3BP(mu, 3).potential(p)
 
 
 def jacobi_constant(state, mass_ratio):
     """Jacobi constant C = 2 Omega - |v|^2 of synodic states ``(..., 6)``."""
     s = check_spatial_states(state)
-    return 2.0 * effective_potential(s[..., :3], mass_ratio) - np.sum(s[..., 3:] ** 2, axis=-1)
+    return CR3BP(cr3bp.check_mass_ratio(mass_ratio), 3).first_integral(s)
 
 
 def acceleration(state, mass_ratio):
-    """Time derivative (vx, vy, vz, ax, ay, az) of synodic states ``(..., 6)`` (NumPy reference)."""
+    """Time derivative (vx, vy, vz, ax, ay, az) of synodic states ``(..., 6)`` (the model's
+    field)."""
     mu = cr3bp.check_mass_ratio(mass_ratio)
-    s = check_spatial_states(state)
-    x, y, z, vx, vy, vz = np.moveaxis(s, -1, 0)
-    dx1, dx2 = x + mu, x - 1.0 + mu
-    c1 = (1.0 - mu) / (dx1 * dx1 + y * y + z * z) ** 1.5
-    c2 = mu / (dx2 * dx2 + y * y + z * z) ** 1.5
-    ax = x + 2.0 * vy - c1 * dx1 - c2 * dx2
-    ay = y - 2.0 * vx - (c1 + c2) * y
-    az = -(c1 + c2) * z
-    return np.stack([vx, vy, vz, ax, ay, az], axis=-1)
+    return CR3BP(mu, 3).field(check_spatial_states(state))
 
 
 def l4_jacobian(mass_ratio):

@@ -1,35 +1,35 @@
-"""Periodic orbits about L4: differential correction, monodromy and stability, verification.
+"""Periodic orbits about L4, planar or spatial: one differential corrector, monodromy and
+stability, verification.
 
 Modules
 -------
 conditions
-    The phase and Jacobi conditions, the cancellation-free Jacobi excess, the integration
+    The phase, Jacobi, velocity-phase and pseudo-arclength conditions, and the integration
     noise that sets the convergence floor.
+shooting
+    The shooting equations: the full period, or half of it under a symmetry of the model.
+newton
+    The one Gauss-Newton engine (:func:`newton`) and its result :class:`PeriodicOrbit`.
 correction
-    Gauss-Newton differential correction with a phase condition and the Jacobi constant or
-    the period held fixed (:func:`correct_orbit`, :func:`newton_periodic`).
-stability
-    Stability index, rotation number and multipliers of a monodromy matrix.
+    :func:`correct_orbit`, the public entry: the Jacobi constant or the period held fixed, the
+    full period or a symmetry.
+stability, spatial_stability
+    The stability indices of a 4x4 and a 6x6 monodromy.
+symmetric, reversible
+    Distances of an orbit from its symmetric images; guesses on the fixed set of a reversing
+    symmetry (the pitchforks where the axial and planar families end).
 verification
     Closure of an approximate orbit and its errors against the true orbit (:func:`verify_orbit`).
-spatial, spatial_stability
-    The 6-state correction (general, or half-period with z -> -z) and the two stability
-    indices of a 6x6 monodromy.
-symmetric, reversible
-    Half-period correction of z-symmetric (vertical) orbits, and of orbits symmetric about the
-    xz-plane or the x-axis (the pitchforks where the axial and planar families end).
 """
 
-from .conditions import (EQUILIBRIUM_DISTANCE, closure_noise, jacobi_excess, jacobi_gradient,
-                         section_conditions)
-from .correction import (FIXES, MAX_CORRECTION_TOLERANCE, MAX_ITERATIONS, PeriodicOrbit,
-                         check_correction_tolerances, correct_orbit, newton_periodic)
+from .conditions import EQUILIBRIUM_DISTANCE, closure_noise
+from .correction import (FIXES, MAX_CORRECTION_TOLERANCE, MAX_ITERATIONS,
+                         check_correction_tolerances, correct_orbit)
+from .newton import PeriodicOrbit
 from .stability import Stability, stability
 from .verification import Verification, closure_error, verify_orbit
 
 __all__ = ["EQUILIBRIUM_DISTANCE", "FIXES", "MAX_CORRECTION_TOLERANCE", "MAX_ITERATIONS",
-           "PeriodicOrbit",
-           "Stability", "Verification", "check_correction_tolerances", "closure_error",
-           "closure_noise", "jacobi_excess",
-           "correct_orbit", "jacobi_gradient", "newton_periodic", "section_conditions",
-           "stability", "verify_orbit"]
+           "PeriodicOrbit", "Stability", "Verification", "check_correction_tolerances",
+           "closure_error", "closure_noise", "correct_orbit", "stability",
+           "verify_orbit"]

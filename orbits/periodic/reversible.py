@@ -14,23 +14,27 @@ fixed set ``Fix(G) = {G X = X}`` therefore satisfies ``X(-t) = G X(t)``; if it m
 again at ``t = T/2`` it is periodic of period T (``X(T/2 + t) = G X(T/2 - t) = X(t - T/2)``).
 Hence half-period shooting: the three components that vanish on ``Fix(G)``
 (:data:`REVERSING_COMPONENTS`: y, vx, vz for the xz-plane; y, z, vx for the x-axis) vanish at
-t = 0 and at t = T/2.  With the unknowns ``(X0, T)`` (7) these are six rows (three on X0, three
-on X(T/2)); a pseudo-arclength or Jacobi row makes the system square.  No phase condition is
-needed: ``Fix(G)`` fixes the phase (up to the choice of the two crossings).
+t = 0 and at t = T/2.  X0 is kept on ``Fix(G)``, so the rows are the three components of
+X(T/2) in the unknowns (the other three of X0, and T); a pseudo-arclength or Jacobi row makes
+the system square.  No phase condition is needed: ``Fix(G)`` fixes the phase (up to the choice
+of the two crossings).
 
-The members are full :class:`~orbits.periodic.spatial.SpatialOrbit` results: the monodromy and
-the closure come from one integration over the full period once the half-period equations are
-solved (the stability indices then need no reversibility identity).
+The corrections are :func:`orbits.periodic.correct_orbit` with ``symmetry='xz-plane'`` or
+``'x-axis'`` (:mod:`.shooting`): the monodromy and the closure come from one integration over
+the full period once the half-period equations are solved.
 """
 
 import numpy as np
 
 from .. import integrate
-from ..model import spatial
+from ..model.problem import CR3BP
 from ..plumbing.errors import InputError
+from .shooting import reversing_components, shoot
 
+_SPATIAL = CR3BP(0.0, 3)
 #: The components of a 6-state that vanish on the fixed set of each reversing symmetry.
-REVERSING_COMPONENTS = {"xz-plane": (1, 3, 5), "x-axis": (1, 2, 3)}
+REVERSING_COMPONENTS = {name: tuple(int(k) for k in reversing_components(_SPATIAL, name))
+                        for name, s in _SPATIAL.symmetries.items() if s.reverses_time}
 
 
 def check_reversing(symmetry):
@@ -41,22 +45,15 @@ def check_reversing(symmetry):
     return symmetry
 
 
-def shoot(x0, t, mu, symmetry, rtol, atol):
-    """Residual (6,) and Jacobian (6, 7) of the half-period reversibility equations:
-    ``X0[c] = 0`` and ``X(T/2)[c] = 0`` for the components c of ``symmetry``."""
-    c = list(REVERSING_COMPONENTS[symmetry])
-    run = integrate.propagate_stm(x0, 0.5 * t, mu, rtol=rtol, atol=atol)
-    jac = np.zeros((6, 7))
-    jac[range(3), c] = 1.0
-    jac[3:, :6] = run.stm[c]
-    jac[3:, 6] = 0.5 * spatial.acceleration(run.state, mu)[c]
-    return np.concatenate([x0[c], run.state[c]]), jac
-
-
 def system_matrix(orbit, symmetry):
-    """The 6x7 Jacobian of :func:`shoot` at a corrected orbit: its null vector is the tangent of
-    the family of ``symmetry``-symmetric orbits in (X0, T)."""
-    return shoot(orbit.state, orbit.period, orbit.mass_ratio, symmetry, 1e-13, 1e-13)[1]
+    """The 6x7 Jacobian of the half-period reversibility equations at a corrected orbit: its
+    null vector is the tangent of the family of ``symmetry``-symmetric orbits in (X0, T)."""
+    model = orbit.model
+    c = reversing_components(model, symmetry)
+    on_fixed_set = np.zeros((len(c), model.size + 1))
+    on_fixed_set[np.arange(len(c)), c] = 1.0  # X0[c] = 0
+    return np.vstack([on_fixed_set,
+                      shoot(model, symmetry, orbit.state, orbit.period, 1e-13, 1e-13)[1]])
 
 
 def crossing_guess(state, period, mass_ratio, symmetry, samples=800):

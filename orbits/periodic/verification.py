@@ -8,27 +8,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import cr3bp, spatial
+from ..model import cr3bp
+from ..model.problem import CR3BP
 from .. import integrate
 from ..integrate.limits import VERIFY_ATOL, VERIFY_RTOL
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from ..plumbing.results import Result
 from .conditions import EQUILIBRIUM_DISTANCE
-from .correction import PeriodicOrbit, correct_orbit
-
-
-def _state(state):
-    """A planar (4) or spatial (6) state as a float array."""
-    x0 = checks.check_finite("state", state)
-    if x0.shape not in ((4,), (6,)):
-        raise InputError("state must be four numbers (x, y, vx, vy) or six (x, y, z, vx, vy, "
-                         f"vz), got shape {x0.shape}")
-    return x0
-
-
-def _l4_state(mu, size):
-    return cr3bp.l4_state(mu) if size == 4 else spatial.l4_state(mu)
+from .correction import check_orbit_state, correct_orbit
+from .newton import PeriodicOrbit
 
 
 def _onto_symmetric_section(state, period, mu, rtol, atol):
@@ -48,8 +37,11 @@ def _onto_symmetric_section(state, period, mu, rtol, atol):
 
 
 #: Convergence threshold of the correction behind ``verify_orbit`` (raised to the measured
-#: integration noise where that is larger).
-VERIFY_CORRECTION_TOL = 1e-14
+#: integration noise where that is larger).  The two forced updates take the correction to
+#: the floor of the integration whatever it is; below about 1e-13 the half-period residual of
+#: a vertical orbit no longer falls with a Newton step (the map from X0 is rough at the level
+#: of the integrator's step-size changes).
+VERIFY_CORRECTION_TOL = 1e-13
 
 
 def closure_error(state, period, mass_ratio, rtol=VERIFY_RTOL, atol=VERIFY_ATOL):
@@ -78,9 +70,9 @@ def closure_error(state, period, mass_ratio, rtol=VERIFY_RTOL, atol=VERIFY_ATOL)
         ``X0 - X_L4``).
     """
     mu = cr3bp.check_mass_ratio(mass_ratio)
-    x0 = _state(state)
+    x0 = check_orbit_state(state)
     t = checks.check_positive("period", period)
-    amplitude = np.linalg.norm(x0 - _l4_state(mu, len(x0)))
+    amplitude = CR3BP(mu, x0.size // 2).distance_from_equilibrium(x0)
     if amplitude < EQUILIBRIUM_DISTANCE:
         raise InputError(f"state must differ from L4 by more than {EQUILIBRIUM_DISTANCE:g} "
                          f"(relative closure is undefined at the equilibrium), got {amplitude:.3g}")
@@ -115,9 +107,9 @@ def verify_orbit(state, period, mass_ratio, correct=False, rtol=VERIFY_RTOL, ato
     """Closure of an approximate periodic orbit and, with ``correct``, its error against the
     true orbit at the same Jacobi constant.
 
-    A planar state is corrected by :func:`orbits.periodic.correct_orbit` (phase section through
-    ``state``); a spatial one, an orbit of the vertical family, by the symmetric half-period
-    correction :func:`orbits.periodic.symmetric.correct_symmetric` (section ``vz = 0``, where
+    The state is corrected by :func:`orbits.periodic.correct_orbit` at the verification's
+    tolerances: a planar one with the phase section through ``state``; a spatial one, an orbit
+    of the vertical family, by the half-period z-symmetric shooting (section ``vz = 0``, where
     the series puts phase 0).
 
     Raises
@@ -128,16 +120,13 @@ def verify_orbit(state, period, mass_ratio, correct=False, rtol=VERIFY_RTOL, ato
     closure = closure_error(state, period, mass_ratio, rtol=rtol, atol=atol)
     if not correct:
         return Verification(closure)
-    x0 = _state(state)
-    if len(x0) == 4:
-        true = correct_orbit(x0, period, mass_ratio, fix="jacobi", tol=VERIFY_CORRECTION_TOL,
-                             rtol=rtol, atol=atol, min_iterations=2)
-    else:
-        from .symmetric import correct_symmetric
-
-        # the floor tolerance: a guess good to 1e-11 still differs from the true orbit
-        true = correct_symmetric(x0, period, mass_ratio, tolerance=1e-13)
+    x0 = check_orbit_state(state)
+    spatial_orbit = len(x0) == 6
+    true = correct_orbit(x0, period, mass_ratio, fix="jacobi", tol=VERIFY_CORRECTION_TOL,
+                         rtol=rtol, atol=atol, min_iterations=2,
+                         symmetry="z" if spatial_orbit else None)
+    if spatial_orbit:
         x0 = _onto_symmetric_section(x0, period, float(mass_ratio), rtol, atol)
-    distance = np.linalg.norm(true.state - _l4_state(float(mass_ratio), len(x0)))
+    distance = true.amplitude
     return Verification(closure, float((period - true.period) / true.period),
                         float(np.linalg.norm(x0 - true.state) / distance), true)

@@ -2,5 +2,6 @@
 with provenance, the command-line toolkit, JSON-safe results and figure saving.
 
 This layer imports neither numba nor any science module, so ``import linear_modes`` and every
-``--help`` stay cheap.  An import-linter contract in ``.ci/run`` keeps it that way.
+``--help`` stay cheap.  An import-linter contract (``pyproject.toml``, checked by ``.ci/run``)
+keeps it that way.
 """

@@ -1,7 +1,8 @@
 """Validation of user input: one rule per kind of parameter, one wording for every message.
 
 Each checker returns the value converted (float, int or float array) or raises
-:class:`~orbits.plumbing.errors.InputError` with a message ``"<name> must be <allowed range>, got <value>"``.
+:class:`~orbits.plumbing.errors.InputError` with a message
+``"<name> must be <allowed range>, got <value>"``.
 Booleans are refused where a number is expected (``True`` is an int to Python, not to a user).
 """
 

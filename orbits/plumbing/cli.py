@@ -267,8 +267,8 @@ def main(prog, description, commands, argv=None):
     Exit status: 0 success (or the report's status), 2 bad input, 1 numerical failure, an
     output that could not be written or an internal error (a bug: one line naming the
     exception; the traceback with ``L4ORBITS_TRACEBACK=1``), 130 interrupted.  The package's
-    warnings are printed as ``warning:`` lines; a numpy floating-point warning (overflow, invalid value) is a numerical
-    failure, never a warning with a file path.
+    warnings are printed as ``warning:`` lines; a numpy floating-point warning (overflow,
+    invalid value) is a numerical failure, never a warning with a file path.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     selected = _selected(argv, commands)

@@ -33,10 +33,5 @@ class SeriesWarning(OrbitsWarning):
     large a-posteriori defect, sine-secular residual."""
 
 
-class IntegrationWarning(OrbitsWarning):
-    """An integration ran, but its accuracy is not what was asked (tolerance raised to the
-    floor, error estimate above the tolerance)."""
-
-
 class ContinuationWarning(OrbitsWarning):
     """A continuation stopped early or a member is suspect."""

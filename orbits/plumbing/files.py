@@ -85,9 +85,9 @@ def atomic_write_group(texts):
     target as it was and removes the temporary files: Ctrl-C is deferred from the creation of
     each temporary file to the record of its name, so an interruption at any point knows what
     to remove.  Only the renames at the end, one ``os.replace`` per file, are not one atomic
-    step: an interruption between two of them (a window of microseconds, after all the
-    writing) would leave the earlier targets new and the later ones old; each file is still
-    whole.  SIGKILL cannot clean up: it may leave ``.tmp-*`` files, never a partial target.
+    step: an interruption between two of them (a brief window, after all the writing) would
+    leave the targets renamed before it new and the others old; each file is still whole.
+    SIGKILL cannot clean up: it may leave ``.tmp-*`` files, never a partial target.
 
     Parameters
     ----------

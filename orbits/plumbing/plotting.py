@@ -1,6 +1,8 @@
-"""Figures of the order-convergence studies (matplotlib imported only when drawing).
+"""Figures of the order-convergence studies and of orbits about L4 (matplotlib imported only
+when drawing).
 
-Every plot is in the synodic barycentric frame, nondimensional units (see :mod:`orbits.model.cr3bp`).
+Every plot is in the synodic barycentric frame, nondimensional units (see
+:mod:`orbits.model.cr3bp`).
 """
 
 import numpy as np

@@ -4,8 +4,9 @@ Earth-Moon (mu = ``orbits.SYSTEMS["earth-moon"].mass_ratio``), synodic barycentr
 nondimensional units:
 
 ``earth-moon_convergence.csv``
-    Order-convergence table of the series for both families (:mod:`orbits.products.studies`, with the
-    correction against the true orbit): closure, period and state errors by order and amplitude.
+    Order-convergence table of the series for both families (:mod:`orbits.products.studies`,
+    with the correction against the true orbit): closure, period and state errors by order and
+    amplitude.
 ``earth-moon_long_family.csv``, ``earth-moon_short_family.csv``
     The long- and short-period families of L4 (:func:`orbits.continuation.follow_family`),
     seeded with the order-9 series orbit at a small amplitude and followed to the first
@@ -14,7 +15,8 @@ nondimensional units:
     The 3rd-order relations eta = F1(xi, xi'), eta' = F2(xi, xi') and the reduced equation
     xi'' = g(xi, xi') of both families, every coefficient from the numeric engine
     (:mod:`orbits.series.relations`) beside the closed forms of the sympy route
-    (:func:`orbits.series.symbolic.third_order_numeric`), with the paper's names S1..S5 of Eq. (42).
+    (:func:`orbits.series.symbolic.third_order_numeric`), with the paper's names S1..S5 of
+    Eq. (42).
 
 and the spatial products of :mod:`orbits.products.data_spatial` (vertical convergence table and
 third-order coefficients, the vertical family and the branch from its first branch point, the
@@ -22,9 +24,10 @@ bifurcations along the four families).
 
 Every file carries ``#`` provenance lines (package version, command, parameters).  Everything
 is computed first; then the texts go to temporary files and are renamed into place together
-at the end (:func:`orbits.plumbing.files.atomic_write_group`), so a run that fails or is interrupted while
-computing or writing leaves the previous files untouched.  Only an interruption between the
-final renames (microseconds) could leave some files new and the others old, each still whole.
+at the end (:func:`orbits.plumbing.files.atomic_write_group`), so a run that fails or is
+interrupted while computing or writing leaves the files already in ``out_dir`` untouched.  Only
+an interruption between the final renames could leave some files new and the others old, each
+still whole.
 """
 
 import csv
@@ -177,8 +180,8 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
     mu = systems.get_system(SYSTEM).mass_ratio
     paths = [os.path.join(out_dir, name) for name in FILES]
 
-    # compute everything first, then write the four files as a group: a failure midway leaves
-    # the old files as they were
+    # compute everything first, then write all the files as a group: a failure midway leaves
+    # the files already there as they were
     rows = studies.convergence_sweep(mu, cr3bp.FAMILIES, params["orders"], params["amplitudes"],
                                      correct=True, executor=executor, progress=progress)
     families = []

@@ -1,9 +1,10 @@
-"""The spatial data products of ``orbits data`` (issues 10 and 11), computed for
+"""The spatial data products of ``orbits data``, computed for
 :func:`orbits.products.data.generate_data`, which writes them with the planar ones as one group.
 
 ``earth-moon_vertical_convergence.csv``
-    Order-convergence table of the vertical series (:func:`orbits.products.studies.convergence_sweep`
-    with the correction against the true orbit).
+    Order-convergence table of the vertical series
+    (:func:`orbits.products.studies.convergence_sweep` with the correction against the true
+    orbit).
 ``earth-moon_vertical_third_order.csv``
     The degree-<=3 coefficients of the vertical relations ``xi, eta, xi', eta' = P1..P4(zeta,
     zeta')`` and of the reduced equation ``zeta'' = g(zeta, zeta')`` from the numeric engine
@@ -28,7 +29,7 @@ from . import studies
 from ..plumbing import files
 from ..series.polynomials import monomials
 
-#: The axial family's data product (``earth-moon_vertical-branch_family.csv`` before).
+#: The axial family's data product.
 AXIAL_FILE = "earth-moon_axial_family.csv"
 VERTICAL_THIRD_ORDER_COLUMNS = ("relation", "i", "j", "coefficient", "sympy", "difference")
 _RELATIONS = ("P1 (xi)", "P2 (eta)", "P3 (xi')", "P4 (eta')")

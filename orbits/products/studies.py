@@ -1,17 +1,18 @@
 """Order-convergence studies of the L4 series on any ``concurrent.futures.Executor``.
 
-:func:`convergence_sweep` evaluates the Lindstedt-Poincare series of :mod:`orbits.series.planar` for
-every (mass ratio, family, order, amplitude) case and measures it with the numba integrator
-(:func:`orbits.periodic.verify_orbit`): the relative closure of the series orbit over its own
-period and, with ``correct=True``, its period and state errors against the true periodic orbit
-at the same Jacobi constant.  The result is one row per case in a numpy structured array
-(:data:`ROW_DTYPE`), so sweeps over several mass ratios concatenate or run in one call.
+:func:`convergence_sweep` evaluates the Lindstedt-Poincare series of :mod:`orbits.series.planar`
+(or :mod:`orbits.series.vertical`) for every (mass ratio, family, order, amplitude) case and
+measures it with the numba integrator (:func:`orbits.periodic.verify_orbit`): the relative closure
+of the series orbit over its own period and, with ``correct=True``, its period and state errors
+against the true periodic orbit at the same Jacobi constant.  The result is one row per case in a
+numpy structured array (:data:`ROW_DTYPE`), so sweeps over several mass ratios concatenate or run
+in one call.
 
 Where the work runs
 -------------------
-The series model is built once per (mass ratio, family, order) in the calling process (a few
-milliseconds); the cases ``(model, amplitude)`` are then submitted to the executor, so the
-model is pickled to the workers rather than rebuilt per amplitude.  Any executor works:
+The series model is built once per (mass ratio, family, order) in the calling process (cheap
+beside the verification); the cases ``(model, amplitude)`` are then submitted to the executor,
+so the model is pickled to the workers rather than rebuilt per amplitude.  Any executor works:
 
 * ``executor=None``: serially in the calling process;
 * :func:`process_pool` (``orbits convergence --workers N``): a local process pool with the
@@ -31,10 +32,10 @@ amplitude), and rows come back in case order, not completion order.
 Failures
 --------
 A case that fails numerically -- an amplitude far past the series' radius of convergence
-(:meth:`orbits.series.planar.L4Model.check_amplitude`), an integration or correction failure, a model
-that cannot be built (internal resonance), a series state the verification refuses (an amplitude
-so small that the state is L4 itself) -- becomes a row with ``status`` 'failed', the stage and
-the message in ``message`` and NaN in what was not reached; the sweep goes on.  Warnings
+(:meth:`orbits.series.planar.L4Model.check_amplitude`), an integration or correction failure,
+a model that cannot be built (internal resonance), a series state the verification refuses (an
+amplitude so small that the state is L4 itself) -- becomes a row with ``status`` 'failed', the
+stage and the message in ``message`` and NaN in what was not reached; the sweep goes on.  Warnings
 (amplitude past the estimated radius, small divisors) are kept in ``warnings``.  Bad input to
 the sweep itself raises :class:`orbits.plumbing.errors.InputError` before any work starts.
 """
@@ -65,13 +66,13 @@ from ..series.verdict import DEFECT_WARNING
 #: coordinate), radius_of_convergence (estimate in eps), frequency and period of the series
 #: orbit (synodic units), jacobi_constant of its state, defect (the orbit's own predicted
 #: closure error, :meth:`orbits.series.planar.L4Model.defect`), closure_error
-#: ``|X(T) - X0| / |X0 - X_L4|`` measured by integration, period_error ``(T_series - T_true) / T_true`` and state_error
-#: ``|X_series - X_true| / |X_true - X_L4|`` against the true orbit at the same Jacobi constant
-#: (NaN without ``correct``), true_period, build_time of the model (shared by its rows),
-#: evaluation_time of the series orbit, verification_time of integration and correction,
-#: status ('ok'; 'poor' when the predicted closure error is above
-#: :data:`orbits.series.verdict.DEFECT_WARNING`, so the orbit carries a warning; 'failed'), message
-#: (the failure), warnings ('; '-joined).
+#: ``|X(T) - X0| / |X0 - X_L4|`` measured by integration, period_error
+#: ``(T_series - T_true) / T_true`` and state_error ``|X_series - X_true| / |X_true - X_L4|``
+#: against the true orbit at the same Jacobi constant (NaN without ``correct``), true_period,
+#: build_time of the model (shared by its rows), evaluation_time of the series orbit,
+#: verification_time of integration and correction, status ('ok'; 'poor' when the predicted
+#: closure error is above :data:`orbits.series.verdict.DEFECT_WARNING`, so the orbit carries a
+#: warning; 'failed'), message (the failure), warnings ('; '-joined).
 FIELDS = (
     ("mass_ratio", "f8"), ("family", "U8"), ("master", "U10"), ("order", "i8"),
     ("amplitude", "f8"), ("radius_of_convergence", "f8"), ("frequency", "f8"), ("period", "f8"),

@@ -86,7 +86,7 @@ def test_bifurcations_written_with_their_type_and_continued(tmp_path, capsys):
     (["--family", "vertical", "--from-bifurcation", "x.csv:0"], "exactly one"),
     (["--from-bifurcation", "missing.csv:0"], "cannot read"),
     (["--from-bifurcation", "nocolon"], "PATH:ROW"),
-    (["--family", "vertical-branch"], "--family"),  # renamed axial (issue 11)
+    (["--family", "vertical-branch"], "--family"),  # the family's name is axial
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, words):
     monkeypatch.chdir(tmp_path)

@@ -7,10 +7,10 @@ import sys
 import numpy as np
 import pytest
 
-from orbits.model import cr3bp
 from orbits import cli
 from orbits.cli import main
 from reference import EARTH_MOON
+from reference import cr3bp as reference
 
 KEYS = {"mass_ratio", "family", "order", "amplitude", "frequency", "period", "state",
         "jacobi_constant", "closure_error", "warnings", "reduced_equation"}
@@ -35,9 +35,12 @@ def test_json_contract(capsys):
     assert KEYS <= set(out)
     assert out["mass_ratio"] == EARTH_MOON and out["family"] == "short" and out["order"] == 9
     state = np.array(out["state"])
-    assert out["jacobi_constant"] == pytest.approx(cr3bp.jacobi_constant(state, EARTH_MOON), abs=1e-15)
+    # the hand-written C of the printed state (JSON floats round-trip exactly, so only the two
+    # formulas' rounding separates them: a few ulps of C ~ 3 at most; 1e-15 is 2.25 ulps)
+    assert out["jacobi_constant"] == pytest.approx(reference.jacobi_constant(state, EARTH_MOON),
+                                                   abs=1e-15)
     # synodic frame: about 0.02-0.03 from L4
-    assert 0.015 < np.linalg.norm(state[:2] - cr3bp.l4_position(EARTH_MOON)) < 0.04
+    assert 0.015 < np.linalg.norm(state[:2] - reference.l4(EARTH_MOON)[:2]) < 0.04
     assert out["closure_error"] < 1e-10 and out["warnings"] == []
     # S1 is the squared short-period frequency of the L4 linearisation (closed form)
     mu = EARTH_MOON
@@ -112,8 +115,6 @@ def test_warning_on_stderr_and_in_json(capsys):
 def test_spatial_state_on_propagate_and_correct(capsys):
     """A 6-number --state is a spatial state: propagate conserves the spatial Jacobi constant
     (reference formula) and correct returns a periodic vertical orbit with both indices."""
-    from reference import cr3bp as reference
-
     state = [0.4875, 0.8648, 0.05, -0.0011, 0.0006, 0.0]
     argv = ["propagate", "--state", *map(repr, state), "--time", "3.0", "--json"]
     assert cli.main(argv) == 0
@@ -136,9 +137,15 @@ def test_spatial_state_on_propagate_and_correct(capsys):
     size = np.linalg.norm(np.subtract(corrected["state"], reference.l4(EARTH_MOON, True)))
     assert np.linalg.norm(final - corrected["state"]) / size < 1e-10
     assert len(corrected["stability_indices"]) == 2
-    # --fix period is planar only, and a 5-number state is refused, each in one line
-    for bad in (["--fix", "period"], None):
-        argv = ["correct", "--state", *map(repr, orbit["state"][:5 if bad is None else 6]),
+    # the same orbit by the half-period z-symmetric shooting
+    assert cli.main(argv + ["--symmetry", "z"]) == 0
+    half = json.loads(capsys.readouterr().out)
+    assert half["shooting"] == "z" and half["residuals"][-1] <= half["threshold"]
+    final = reference.flow(half["state"], half["period"], EARTH_MOON)
+    assert np.linalg.norm(final - half["state"]) / size < 1e-10
+    # --symmetry x-axis needs a spatial state, and a 5-number state is refused, each in one line
+    for bad in (["--symmetry", "x-axis"], None):
+        argv = ["correct", "--state", *map(repr, orbit["state"][:5 if bad is None else 4]),
                 "--period", "6.28"] + (bad or [])
         try:
             status = cli.main(argv)

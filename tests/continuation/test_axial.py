@@ -11,20 +11,20 @@ import numpy as np
 import pytest
 
 from reference import cr3bp as reference
-from orbits.continuation import bifurcation as bif, reach
+from orbits.continuation import arclength, reach
 from orbits.continuation.axial import follow_reversible_family
 from orbits.continuation.spatial_follow import branch_from
-from orbits.periodic.spatial import correct_spatial
+from orbits.periodic import correct_orbit
 
 MU = 0.012150585609624
 # (x, y, z, vx, vy, vz) -> (x, -y, z, -vx, vy, -vz) with t -> -t, written out here
 MIRROR = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
 # A guess near the pitchfork on the xz-plane-symmetric family (regression input: a rounded
-# state of this package's Earth-Moon axial run, issue 11); everything below is checked
-# independently of where it came from.
+# state of this package's Earth-Moon axial run); everything below is checked independently of
+# where it came from.
 GUESS = np.array([0.92994, 0.0, 0.28725, 0.0, 0.08173, 0.0])
 GUESS_PERIOD = 2.13081
-SETTINGS = bif.CorrectorSettings(1e-11, 10, 1e-13, 1e-13, False)
+SETTINGS = arclength.CorrectorSettings(1e-11, 10, 1e-13, 1e-13, False)
 
 
 def flow(state, t):
@@ -42,7 +42,7 @@ def fd_monodromy(state, period, h=1e-6):
 
 @pytest.fixture(scope="module")
 def pitchfork():
-    start = correct_spatial(GUESS, GUESS_PERIOD, MU, symmetric="xz-plane")
+    start = correct_orbit(GUESS, GUESS_PERIOD, MU, symmetry="xz-plane")
     fork = reach.locate_pitchfork(start, "xz-plane", SETTINGS)
     assert fork is not None
     return start, fork

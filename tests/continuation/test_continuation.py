@@ -4,8 +4,9 @@ continuation in the mass ratio, the CSV, the JSON and the plot.
 The evidence is independent of the code under test: a hand-written CR3BP field integrated by
 scipy (closure, maximum distance), a monodromy matrix by central differences of that flow
 (stability indices at the located stops), the Jacobi constant written out by hand and the L4
-frequencies from the closed-form characteristic equation.  Values that are only the code's own
-earlier output are marked "regression".
+frequencies from the closed-form characteristic equation.  Where a family ends (its size, its
+Jacobi constant) has no independent value: those literals are marked "regression value from
+this package, not an independent reference".
 """
 
 import json
@@ -25,28 +26,14 @@ from orbits.continuation import mass_ratio as mass_ratio_path
 from orbits.plumbing import files
 from orbits.plumbing.errors import ContinuationWarning, InputError, NumericalFailure
 
-from reference import EARTH_MOON
+from reference import EARTH_MOON, ROUTH
 from reference import cr3bp as reference
-#: Routh's value, where the two L4 frequencies meet: 27 mu (1 - mu) = 1.
-ROUTH = (1.0 - math.sqrt(23.0 / 27.0)) / 2.0
-
-
-def l4_frequencies(mu):
-    """(omega_long, omega_short) from the L4 characteristic equation
-    lambda^4 + lambda^2 + 27 mu (1 - mu) / 4 = 0 with lambda = i omega."""
-    root = math.sqrt(1.0 - 27.0 * mu * (1.0 - mu))
-    return math.sqrt((1.0 - root) / 2.0), math.sqrt((1.0 + root) / 2.0)
+from reference.cr3bp import jacobi_constant as hand_jacobi
+from reference.cr3bp import l4_frequencies
 
 
 def linear_frequency(mu, family):
     return l4_frequencies(mu)[0 if family == "long" else 1]
-
-
-def hand_jacobi(state, mu):
-    """C = x^2 + y^2 + 2 (1 - mu) / r1 + 2 mu / r2 - vx^2 - vy^2, written out."""
-    x, y, vx, vy = state
-    r1, r2 = math.hypot(x + mu, y), math.hypot(x - 1.0 + mu, y)
-    return x * x + y * y + 2.0 * (1.0 - mu) / r1 + 2.0 * mu / r2 - vx * vx - vy * vy
 
 
 def hand_jacobi_l4(mu):
@@ -57,7 +44,7 @@ def hand_jacobi_l4(mu):
 def sampled_max_distance(state, period, mu, samples=4001):
     """Maximum distance from L4 over one period, sampled densely by scipy."""
     traj = scipy_orbit(state, period, mu, samples=samples)
-    return np.linalg.norm(traj[:, :2] - cr3bp.l4_position(mu), axis=1).max()
+    return np.linalg.norm(traj[:, :2] - reference.l4(mu)[:2], axis=1).max()
 
 
 def scipy_orbit(state, period, mu, samples=None):
@@ -116,8 +103,8 @@ def test_short_family_earth_moon_to_resonance(short_family):
         pytest.approx(-0.5, abs=1e-6)
     # a smooth family: Jacobi constant falls and the size grows monotonically
     assert np.all(np.diff(fam.jacobi_constants) < 0) and np.all(np.diff(fam.max_distances) > 0)
-    # regression (the code's own earlier output, not derived): the resonance lies beyond a
-    # distance 0.3 from L4
+    # regression value from this package, not an independent reference: the resonance lies
+    # beyond a distance 0.3 from L4
     assert fam.max_distances.max() > 0.3
 
 
@@ -149,7 +136,8 @@ def test_long_family_earth_moon_stops_at_resonance():
     last = fam.members[-1]
     assert difference_stability_index(last.state, last.period, EARTH_MOON) == \
         pytest.approx(0.0, abs=2e-6)
-    # regression (the code's own earlier output): the 1/4 resonance lies beyond distance 0.6
+    # regression value from this package, not an independent reference: the 1/4 resonance
+    # lies beyond distance 0.6
     assert fam.max_distances[-1] > 0.6
     for m in fam.members[::4] + (fam.members[-1],):
         assert relative_closure(m.state, m.period, EARTH_MOON) < 1e-9
@@ -175,7 +163,8 @@ def test_short_family_mu_0001_stops_at_plus_one(step):
     last = fam.members[-1]
     # within the touch distance 1e-4 of +1, by a difference monodromy of the scipy flow
     assert difference_stability_index(last.state, last.period, 0.001) > 1.0 - 1.2e-4
-    # regression (the code's own earlier output, not derived): where the family ends
+    # regression values from this package, not an independent reference: where the family
+    # ends, and its size there
     assert last.jacobi_constant == pytest.approx(1.7955, abs=2e-3)
     assert fam.max_distances[-1] > 2.5
     assert np.all(np.diff(fam.jacobi_constants) < 0)
@@ -516,13 +505,14 @@ def test_event_classifier_on_index_vectors():
     assert stop.kind == "bifurcation" and stop.resonance == (0, 1)
 
 
-def test_locate_crossing_on_a_known_function():
-    # g(s) = (s - 0.3)^3 + (s - 0.3) has its only root at s = 0.3
+def test_locate_on_a_known_function():
+    # g(s) = (s - 0.3)^3 + (s - 0.3) has its only root at s = 0.3; located to a bracket of 1e-10
     def g(orbit):
         return (orbit - 0.3) ** 3 + (orbit - 0.3)
 
-    located, s = arclength.locate_crossing(0.0, 1.0, 1.0, g, lambda s: s)
-    assert s == located and abs(s - 0.3) < 1e-7
+    located, s, bracket = arclength.locate(0.0, 1.0, 1.0, g, lambda s: s)
+    # ends on a bracket below 1e-10 or on an exact zero of g
+    assert s == located and (bracket <= 1e-10 or g(s) == 0.0) and abs(s - 0.3) < 1e-10
 
 
 def test_step_controller_halves_and_grows():

@@ -1,4 +1,4 @@
-"""Where the L4 short family ends at small mass ratio (issue 11: Sun-Jupiter and Saturn-Titan).
+"""Where the L4 short family ends at small mass ratio (Sun-Jupiter and Saturn-Titan).
 
 At small mu the short family's rotation number theta/2pi starts at omega_long / omega_short
 (0.0807 for Sun-Jupiter, 0.0400 for Saturn-Titan), rises a little and falls to 0: no q <= 4
@@ -129,11 +129,13 @@ def test_sun_jupiter_short_family_ends_where_it_meets_its_mirror_image():
     assert max(abs(vx) for _, _, vx in crossings) < 1e-4
     before = x_axis_crossings(fam.members[-3].state, fam.members[-3].period, mu)
     assert max(abs(vx) for _, _, vx in before) > 1e-2
-    # the crossings are near perihelion (0.083 from the Sun) and aphelion: e = 0.92, a = 1
+    # the crossings are near perihelion (0.083 from the Sun) and aphelion, e = 0.92, a = 1
+    # (regression values from this package, not an independent reference)
     assert sorted(round(x, 2) for _, x, _ in crossings) == [-1.92, -0.08]
     # the Jacobi constant is least there (it falls all along the family, by the hand formula)
     jacobi = [reference.jacobi_constant(m.state, mu) for m in fam.members]
     assert np.all(np.diff(jacobi) < 0.0)
-    # regression (the code's own earlier output): where the family ends
+    # regression values from this package, not an independent reference: where the family
+    # ends, and how many members it takes to get there
     assert last.jacobi_constant == pytest.approx(1.79492, abs=1e-4)
     assert len(fam.members) < 80

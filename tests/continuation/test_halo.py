@@ -1,5 +1,5 @@
 """The xz-plane-symmetric family through the axial family's pitchfork reaches the plane at the
-L1 Lyapunov orbit where the L1 halo family branches off (Earth-Moon, issue 11).
+L1 Lyapunov orbit where the L1 halo family branches off (Earth-Moon).
 
 Independent references: the hand-written CR3BP field of ``tests/reference/cr3bp.py`` integrated
 by scipy's DOP853 at rtol 1e-13 (closure, reversibility, the in-plane finite-difference

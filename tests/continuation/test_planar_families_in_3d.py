@@ -1,11 +1,13 @@
 """Planar L4 families continued in 3-D (z = 0) at small mass ratio: where the short family ends,
-and the stability indices of a planar orbit from the blocks of its monodromy (issue 11).
+and the stability indices of a planar orbit from the blocks of its monodromy.
 
 At Sun-Jupiter and Saturn-Titan the short family has no q <= 4 resonance; it ends where it meets
 its mirror image, the L5 short family, at a pitchfork of a family of orbits symmetric about the
 x-axis (the in-plane index touches +1 there).  Evidence from outside the code: scipy DOP853 on
 the hand-written field and variational equations of tests/reference/cr3bp.py (rtol 1e-13), the
 Jacobi constant written out by hand, and symplectic matrices built with known multipliers.
+Where a family ends (its Jacobi constant, its last state) has no independent value: those
+literals are regression values from this package, labelled so.
 """
 
 import math
@@ -14,9 +16,9 @@ import types
 import numpy as np
 import pytest
 
-from orbits.continuation import bifurcation as bif
+from orbits.continuation import arclength, bifurcation as bif
 from orbits.continuation.spatial_follow import follow_spatial_family, planar_seed
-from orbits.periodic.spatial import spatial_stability
+from orbits.periodic.spatial_stability import spatial_stability
 
 from reference import cr3bp as reference
 
@@ -53,19 +55,21 @@ def test_short_family_in_3d_ends_at_the_pitchfork_with_its_mirror_image(sun_jupi
     assert fork.kind == "pitchfork (x-axis)" and fork.bracket < 1e-10
     last = fam.members[-1]
     assert fork.member.jacobi_constant == last.jacobi_constant
-    # no loop through the L5 family: the 3-D run ends where the planar run does (it used to
-    # run to the count of 300, L4 -> L5 -> L4)
+    # no loop through the L5 family: the 3-D run ends where the planar run does, far short of
+    # the count of 300 a run past the pitchfork (L4 -> L5 -> L4) would reach
     assert len(fam.members) < 80
     # the Jacobi constant falls all along the family (hand formula) and is least at the end
     jacobi = [reference.jacobi_constant(m.state, mu) for m in fam.members]
     assert np.all(np.diff(jacobi) < 0.0)
     assert jacobi[-1] == pytest.approx(last.jacobi_constant, abs=1e-12)
     # the last orbit starts on the x-axis moving perpendicular to it (y = vx = 0) and is back
-    # there at T/2 (scipy): symmetric about the x-axis; aphelion at x = -1.917 (e = 0.92, a = 1)
+    # there at T/2 (scipy): symmetric about the x-axis
     x, y, z, vx, vy, vz = last.state
     assert abs(y) < 1e-12 and abs(vx) < 1e-12 and abs(z) < 1e-12 and abs(vz) < 1e-12
     half = reference.flow(last.state, 0.5 * last.period, mu, rtol=1e-13, atol=1e-14)
     assert abs(half[1]) < 1e-8 and abs(half[3]) < 1e-8
+    # regression values from this package, not an independent reference: aphelion and
+    # perihelion of the last orbit (e = 0.92, a = 1)
     assert round(x, 3) == -1.917 and round(half[0], 2) == -0.08
     # the in-plane multipliers sit on +1 there (scipy monodromy), the out-of-plane ones near it
     nu_in, nu_out, coupling = scipy_block_indices(last.state, last.period, mu)
@@ -73,15 +77,17 @@ def test_short_family_in_3d_ends_at_the_pitchfork_with_its_mirror_image(sun_jupi
     assert nu_in == pytest.approx(1.0, abs=1e-9)
     assert last.in_plane_index == pytest.approx(nu_in, abs=1e-9)
     assert last.out_of_plane_index == pytest.approx(nu_out, abs=1e-9)
-    assert 1.0 - nu_out > 1e-7  # the two lie 4e-7 apart: the quadratic could not split them
-    # regression (this code's output; the planar follower's turning point, located on the
-    # branch, is 8.6e-6 below): where the family ends
+    # the two lie 4e-7 apart, too close for the quadratic in the traces of the whole monodromy
+    assert 1.0 - nu_out > 1e-7
+    # regression value from this package, not an independent reference (the planar follower's
+    # turning point, located on the branch, is 8.6e-6 below): where the family ends
     assert last.jacobi_constant == pytest.approx(1.794930615, abs=1e-8)
 
 
 def test_decoupled_indices_against_the_scipy_monodromy(sun_jupiter_short):
-    # two members near the end, where both indices are within 1e-3 of 1 (the trace quadratic
-    # gave 0.9999996662 twice at such an orbit): the code's indices against scipy's blocks
+    # two members near the end, where both indices are within 1e-3 of 1 (too close for the
+    # quadratic in the traces of the whole monodromy to split them): the code's indices
+    # against scipy's blocks
     mu = SUN_JUPITER
     for m in sun_jupiter_short.members[-3:-1]:
         nu_in, nu_out, _ = scipy_block_indices(m.state, m.period, mu)
@@ -129,13 +135,13 @@ def test_location_refuses_a_trial_that_leaves_the_family():
     assert not refuse(fake([-1.0, 0.999], [1.05, 0, 0, 0, 0, 0]))
     assert refuse(fake([-1.0, 1.0001], [1.05, 0, 0, 0, 0, 0]))
     assert refuse(fake([-1.0, 0.999], [1.5, 0, 0, 0, 0, 0]))
-    # bif.locate ends the search at the first refused trial with the bracket reached
+    # arclength.locate ends the search at the first refused trial with the bracket reached
     calls = []
 
     def step_to(s):
         calls.append(s)
         return fake([-0.9 - 2.0 * s, 1.0001], [1.0 + s, 0, 0, 0, 0, 0])
-    located, s, bracket = bif.locate(old, new, 0.1, lambda o: o.stability.indices[0] + 1.0,
+    located, s, bracket = arclength.locate(old, new, 0.1, lambda o: o.stability.indices[0] + 1.0,
                                      step_to, refuse=refuse)
     assert len(calls) == 1 and bracket == pytest.approx(0.1)
     assert located is old or located is new
@@ -159,11 +165,12 @@ def test_saturn_titan_short_family_in_3d_ends_at_the_pitchfork():
     assert len(fam.members) < 80 and fam.bifurcations[-1].bracket < 1e-10
     last = fam.members[-1]
     nu_in, nu_out, _ = scipy_block_indices(last.state, last.period, mu)
+    # (the lower bound on nu_out is a regression bound from this package's orbit)
     assert nu_in == pytest.approx(1.0, abs=1e-9) and 0.9999999 < nu_out < 1.0
     assert last.out_of_plane_index == pytest.approx(nu_out, abs=1e-9)
     half = reference.flow(last.state, 0.5 * last.period, mu, rtol=1e-13, atol=1e-14)
     assert abs(half[1]) < 1e-8 and abs(half[3]) < 1e-8
-    # regression (this code's output): C at the pitchfork
+    # regression value from this package, not an independent reference: C at the pitchfork
     assert last.jacobi_constant == pytest.approx(1.795135769, abs=1e-8)
 
 
@@ -183,5 +190,5 @@ def test_earth_moon_long_family_past_its_resonances_ends_at_a_located_fold():
     assert nu_in == pytest.approx(1.0, abs=1e-7) and abs(nu_out) < 0.9
     jacobi = [reference.jacobi_constant(m.state, mu) for m in fam.members]
     assert max(jacobi[-6:]) == pytest.approx(jacobi[-1], abs=1e-9)  # C rises to the fold
-    # regression (this code's output): where it turns
+    # regression value from this package, not an independent reference: where it turns
     assert last.jacobi_constant == pytest.approx(2.99796103, abs=1e-7)

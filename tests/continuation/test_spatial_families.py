@@ -4,8 +4,9 @@ switching, CSV/JSON.
 Independent references: the hand-written CR3BP field of ``tests/reference/cr3bp.py`` integrated
 by scipy (closures and finite-difference monodromies, whose eigenvalues give the indices by
 ``nu = (l + 1/l) / 2`` without the trace formula under test), symplectic matrices built with
-known multipliers, the linear L4 frequencies (Szebehely's quartic) and the values quoted in
-issue 11 (an independent symmetric-shooting continuation).
+known multipliers, the linear L4 frequencies (Szebehely's quartic) and the values of an
+independent symmetric-shooting continuation of the vertical and short families, supplied with
+the specification of the spatial families.
 """
 
 import json
@@ -19,7 +20,8 @@ from reference import cr3bp as reference
 from orbits.continuation.spatial import bifurcations_csv_text, family_csv_text, CSV_COLUMNS
 from orbits.continuation.spatial_follow import (follow_spatial_family, planar_seed,
                                                 switch_branch, vertical_seed)
-from orbits.periodic.spatial import correct_spatial, index_pair, spatial_stability
+from orbits.periodic import correct_orbit
+from orbits.periodic.spatial_stability import index_pair, spatial_stability
 from orbits.periodic.symmetric import symmetry_error
 from orbits.plumbing.errors import InputError
 
@@ -95,10 +97,10 @@ def test_complex_quadruplet():
 
 def test_vertical_orbit_indices_against_finite_difference_monodromy():
     state, period = vertical_seed(MU, 0.3)
-    orbit = correct_spatial(state, period, MU, symmetric=True)
+    orbit = correct_orbit(state, period, MU, symmetry="z")
     reference_indices = eigen_indices(fd_monodromy(orbit.state, orbit.period, MU))
     assert orbit.stability.indices == pytest.approx(reference_indices, abs=1e-6)
-    general = correct_spatial(state, period, MU, symmetric=False)
+    general = correct_orbit(state, period, MU)
     assert general.stability.indices == pytest.approx(reference_indices, abs=1e-6)
     assert closure(orbit.state, orbit.period, MU) < 1e-10
     assert closure(general.state, general.period, MU) < 1e-10
@@ -106,7 +108,7 @@ def test_vertical_orbit_indices_against_finite_difference_monodromy():
 
 def test_planar_orbit_splits_into_in_plane_and_out_of_plane_blocks():
     state, period = planar_seed(MU, "short", 0.05)
-    orbit = correct_spatial(state, period, MU)
+    orbit = correct_orbit(state, period, MU)
     st = orbit.stability
     planar = np.array(orbit.state)[[0, 1, 3, 4]]
     _, stm4 = reference.flow(planar, orbit.period, MU, stm=True, rtol=1e-13, atol=1e-14)
@@ -123,7 +125,7 @@ def test_linear_limit_out_of_plane_pair(family):
     w_long, w_short = reference.l4_frequencies(MU)
     w = w_long if family == "long" else w_short
     state, period = planar_seed(MU, family, 0.002)
-    st = correct_spatial(state, period, MU).stability
+    st = correct_orbit(state, period, MU).stability
     assert st.out_of_plane_index == pytest.approx(math.cos(2 * math.pi / w), abs=2e-4)
 
 
@@ -131,7 +133,7 @@ def test_linear_limit_of_the_vertical_orbit():
     # near L4 the in-plane pairs of a vertical orbit of period ~2 pi are exp(+-2 pi i w)
     w_long, w_short = reference.l4_frequencies(MU)
     state, period = vertical_seed(MU, 0.01)
-    st = correct_spatial(state, period, MU, symmetric=True).stability
+    st = correct_orbit(state, period, MU, symmetry="z").stability
     expected = sorted([math.cos(2 * math.pi * w_long), math.cos(2 * math.pi * w_short)])
     assert st.indices == pytest.approx(expected, abs=5e-4)
 
@@ -156,18 +158,19 @@ def interpolate(fam, z, field):
     return np.interp(z, zs[k - 1:k + 1], vals[k - 1:k + 1])
 
 
-def test_vertical_family_matches_the_issue_values(vertical_family):
+def test_vertical_family_matches_the_shooting_values(vertical_family):
     fam = vertical_family
-    # issue 11 (independent symmetric shooting, z-amplitude = max |z|): period 6.29970 at
-    # z-amplitude 0.95, index 0.99850 at 0.85 and 1.00089 at 0.90.  Measured here: 6.299667,
-    # 0.998484, 1.000867, all 2-3e-5 below; the issue does not say how its amplitude is
-    # defined or rounded, so 5e-5 (five digits) is what the comparison can support.
+    # the independent symmetric shooting (z-amplitude = max |z|): period 6.29970 at
+    # z-amplitude 0.95, index 0.99850 at 0.85 and 1.00089 at 0.90.  This package gives
+    # 6.299667, 0.998484, 1.000867, all 2-3e-5 below; the source does not say how its
+    # amplitude is defined or rounded, so 5e-5 (five digits) is what the comparison can support.
     assert interpolate(fam, 0.95, "period") == pytest.approx(6.29970, abs=5e-5)
     assert interpolate(fam, 0.85, "nu") == pytest.approx(0.99850, abs=5e-5)
     assert interpolate(fam, 0.90, "nu") == pytest.approx(1.00089, abs=5e-5)
-    # linear limit: T -> 2 pi with T - 2 pi quadratic in the amplitude.  (The issue quotes
-    # 6.28322 at z-amplitude 0.01; that is the period found here at 0.05, see the report.)
-    small, large = (correct_spatial(*vertical_seed(MU, z), MU, symmetric=True)
+    # linear limit: T -> 2 pi with T - 2 pi quadratic in the amplitude.  (The shooting source
+    # quotes 6.28322 at z-amplitude 0.01; that is this package's period at 0.05, and the
+    # quadratic law below puts the period at 0.01 25 times closer to 2 pi.)
+    small, large = (correct_orbit(*vertical_seed(MU, z), MU, symmetry="z")
                     for z in (0.01, 0.05))
     ratio = (large.period - 2 * math.pi) / (small.period - 2 * math.pi)
     assert ratio == pytest.approx(25.0, rel=0.01)
@@ -215,8 +218,8 @@ def test_branch_switching_lands_on_a_different_orbit(vertical_family):
         assert symmetry_error(m.state, m.period, MU) > 1e-3
     last = branch.members[-1]
     # a vertical orbit at the same Jacobi constant is a different orbit (other period)
-    same_c = correct_spatial(b.state, b.period, MU, jacobi_constant=last.jacobi_constant,
-                             symmetric=True)
+    same_c = correct_orbit(b.state, b.period, MU, jacobi_constant=last.jacobi_constant,
+                           symmetry="z")
     assert abs(same_c.period - last.period) > 1e-4 or \
         symmetry_error(last.state, last.period, MU) > 1e-2
 
@@ -229,7 +232,8 @@ def test_short_family_out_of_plane_index_and_resonance_stop():
                                 stop_at=("resonance",))
     assert fam.stop_kind == "resonance" and "1/3" in fam.stop_reason
     out = fam.column("out_of_plane_index")
-    assert np.all(np.abs(out - 0.956) < 0.005)  # issue 11: near 0.956 up to the 1/3 resonance
+    # the independent shooting's value: near 0.956 up to the 1/3 resonance
+    assert np.all(np.abs(out - 0.956) < 0.005)
     last = fam.members[-1]
     assert last.in_plane_index == pytest.approx(-0.5, abs=1e-9)
     assert np.all(fam.column("z_amplitude") < 1e-15)  # stays in the plane

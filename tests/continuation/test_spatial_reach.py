@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from reference import cr3bp as reference
-from orbits.continuation import bifurcation as bif
+from orbits.continuation import arclength
 from orbits.continuation.spatial_follow import (follow_spatial_family, switch_branch,
                                                 vertical_seed)
-from orbits.periodic.spatial import correct_spatial
+from orbits.periodic import correct_orbit
 from orbits.periodic.symmetric import image_distance, orbit_distance, symmetry_error
 
 MU = 0.012150585609624
@@ -43,9 +43,9 @@ def start(vertical):
     k = [i for i, b in enumerate(vertical.bifurcations) if b.q == 1][0]
     branch = switch_branch(vertical, k, step=0.02, count=3)
     m = branch.members[1]
-    orbit = correct_spatial(m.state, m.period, MU)
+    orbit = correct_orbit(m.state, m.period, MU)
     back = np.append(branch.members[0].state - m.state, branch.members[0].period - m.period)
-    return vertical.bifurcations[k], orbit, bif.tangent(orbit, False, back)
+    return vertical.bifurcations[k], orbit, arclength.tangent(orbit, False, back)
 
 
 def test_mirror_image_of_a_periodic_orbit_is_periodic(vertical):
@@ -91,11 +91,11 @@ def test_mirror_branch_reaches_the_vertical_family_of_l5(start):
     # the mirror image (about the xz-plane, time reversed) of the branch near L4 is a branch
     # near L5; continued back it must reach the mirror image of the branch point
     point, orbit, back = start
-    mirrored = correct_spatial(MIRROR * orbit.state, orbit.period, MU)
+    mirrored = correct_orbit(MIRROR * orbit.state, orbit.period, MU)
     assert np.linalg.norm(mirrored.state - MIRROR * orbit.state) < 1e-8
     tau = np.append(MIRROR * back[:6], back[6])
     fam = follow_spatial_family(MU, "mirror branch", None, None, count=20, step=0.02,
-                                start=(mirrored, bif.tangent(mirrored, False, tau)), known={
+                                start=(mirrored, arclength.tangent(mirrored, False, tau)), known={
                                     "vertical of L4": [(point.member.state, point.member.period)],
                                     "vertical of L5": [(MIRROR * point.member.state,
                                                         point.member.period)]})

@@ -151,10 +151,11 @@ def test_sun_earth_long_orbit_closure_against_quadruple_precision():
     res = propagate(x0, period, mu)
     amp = np.linalg.norm(x0 - cr3bp.l4_state(mu))
     true_closure = np.linalg.norm(true_move) / amp  # ~2e-13: the orbit's, not the integrator's
-    # the target: the reported closure within a factor 3 of the truth (it was ~1000)
+    # the reported closure within a factor 3 of the truth, though it is near the floor of
+    # double precision (the verdict on a series orbit relies on it)
     assert 1 / 3 < (np.linalg.norm(res.displacement) / amp) / true_closure < 3
     error = np.abs(res.displacement - true_move).max()
-    # ... which needs an error below 2/3 of the true closure (measured: 0.41)
+    # ... which needs an error below 2/3 of the true closure (the error is 0.41 of it)
     assert error < 2 / 3 * true_closure * amp
     # the error estimate is within a factor 10 of the true error here
     assert error / 10 < res.error_estimate < 10 * error

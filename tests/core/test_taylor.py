@@ -3,8 +3,11 @@
 References not produced by the code under test: mpmath's own Taylor integrator
 (``mpmath.odefun``) at 30 digits on hand-written planar and spatial CR3BP fields, the matrix
 exponential of the L4 linearisation, the closed-form L4 frequencies, Kepler's equation for the
-mu -> 0 limit, central finite differences of the flow, the Jacobi integral, bisection of
-separate propagations for events, scipy's DOP853, and (optional) heyoka in x87 long double.
+mu -> 0 limit, the hand-written Jacobi integral, the crossing of the 30-digit mpmath solution
+for events, scipy's DOP853 on the hand-written field, and (optional) heyoka in x87 long double.
+Consistency checks of the integrator with itself, labelled so where they appear: the STM
+against central finite differences of its own flow, dense samples and batches against separate
+runs.
 """
 
 import functools
@@ -124,7 +127,8 @@ def test_jacobi_constant_conserved():
     times = np.linspace(0.0, 1000.0, 401)
     for state in (cr3bp.linear_orbit_state(MU, "long", 0.1), SHORT):
         res = propagate(state, 1000.0, MU, times=times)
-        drift = cr3bp.jacobi_constant(res.trajectory, MU) - cr3bp.jacobi_constant(state, MU)
+        c0 = reference.jacobi_constant(state, MU)
+        drift = [reference.jacobi_constant(x, MU) - c0 for x in res.trajectory]
         assert np.max(np.abs(drift)) < 1e-13
 
 
@@ -133,6 +137,7 @@ def test_jacobi_constant_conserved():
 # ---------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("state", [cr3bp.linear_orbit_state(MU, "long", 0.1), SPATIAL])
 def test_stm_against_finite_differences(state):
+    # consistency: the variational equations against differences of the same integrator's flow
     n = len(state)
     stm = propagate_stm(state, T_LONG, MU).stm
     assert stm.shape == (n, n)
@@ -158,8 +163,8 @@ def test_stm_run_state_and_symplectic_determinant():
 # other integrators
 # ---------------------------------------------------------------------------------------------
 def test_taylor_against_scipy_dop853_at_its_floor():
-    ref = solve_ivp(lambda t, y: cr3bp.acceleration(y, MU), (0.0, 2.0), LUNAR, method="DOP853",
-                    rtol=RTOL_FLOOR, atol=1e-16).y[:, -1]
+    ref = solve_ivp(reference.field, (0.0, 2.0), LUNAR, method="DOP853", rtol=RTOL_FLOOR,
+                    atol=1e-16, args=(MU,)).y[:, -1]
     ours = propagate(LUNAR, 2.0, MU)
     dop = propagate(LUNAR, 2.0, MU, method="DOP853", rtol=RTOL_FLOOR, atol=1e-16)
     # DOP853 at its floor is good to ~1e-12 on this perilune passage
@@ -184,7 +189,7 @@ def test_sun_earth_long_arc_at_the_double_floor():
     ours = float(np.abs(propagate(x0, period, mu).state - ref).max())
     # ~1200 steps: heyoka's barycentric field in double leaves ~1e-12 of rounding sheared along
     # the track; ours works centred on L4 (cancellation-free field), which it must beat by far
-    # (measured ~1e-3 of it, limited by the long-double reference's own floor of ~1e-15)
+    # (ours is ~1e-3 of it, limited by the long-double reference's own floor of ~1e-15)
     assert ours <= 0.01 * floor
 
 
@@ -192,6 +197,7 @@ def test_sun_earth_long_arc_at_the_double_floor():
 # dense output and events
 # ---------------------------------------------------------------------------------------------
 def test_samples_equal_separate_propagations():
+    # consistency: dense output against separate runs of the same integrator
     times = np.array([0.0, 0.3, 1.7, 5.0, 5.0, 11.2, 20.0])
     res = propagate(SHORT, 20.0, MU, times=times)
     np.testing.assert_array_equal(res.trajectory[0], SHORT)
@@ -201,31 +207,33 @@ def test_samples_equal_separate_propagations():
     assert propagate(SHORT, 20.0, MU).steps == res.steps
 
 
-def _bisect(f, lo, hi):
-    flo = f(lo)
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
-            break
-        fm = f(mid)
-        if (fm < 0.0) == (flo < 0.0):
-            lo, flo = mid, fm
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+def _mp_crossing(state, component, value, guess, mu=MU):
+    """Time and state where the 30-digit mpmath solution of the hand-written field crosses
+    ``state[component] = value``, bracketed within 1e-6 of ``guess``."""
+    with mp.workdps(30):
+        sol = mp.odefun(reference.mp_field(mu), 0, [mp.mpf(v) for v in state])
+        t = mp.findroot(lambda s: sol(s)[component] - mp.mpf(value),
+                        (mp.mpf(guess) - mp.mpf("1e-6"), mp.mpf(guess) + mp.mpf("1e-6")),
+                        solver="illinois")
+        return float(t), np.array([float(v) for v in sol(t)])
 
 
-def test_event_against_bisection_of_separate_propagations():
+def test_event_against_mpmath_crossing():
     state = cr3bp.linear_orbit_state(MU, "long", 0.05)
     y0 = state[1]
     ev = propagate_to_event(state, MU, "y", y0, direction=0, max_time=T_LONG)
-    times = np.linspace(1e-3, ev.time + 0.5, 400)
-    ys = propagate(state, times[-1], MU, times=times).trajectory[:, 1] - y0
-    k = np.flatnonzero(np.sign(ys[1:]) != np.sign(ys[:-1]))[0]
-    t_ref = _bisect(lambda t: propagate(state, t, MU).state[1] - y0, times[k], times[k + 1])
+    # the first return to y = y0 (after t = 0, which starts on it): located by scipy's event
+    # search on the hand-written field, then refined on the mpmath solution
+    sol = solve_ivp(reference.field, (0.0, T_LONG), state, method="DOP853", rtol=1e-13,
+                    atol=1e-15, args=(MU,), events=lambda t, y, mu: y[1] - y0)
+    guess = sol.t_events[0][sol.t_events[0] > 1e-3][0]
+    t_ref, x_ref = _mp_crossing(state, 1, y0, guess)
     speed = abs(ev.state[3])
     assert abs(ev.time - t_ref) < 1e-14 / speed + 1e-15 * ev.time
     assert abs(ev.state[1] - y0) < 1e-15
+    np.testing.assert_allclose(ev.state, x_ref, rtol=0, atol=1e-14)
+    # consistency (the same integrator, not an independent reference): the event state is the
+    # propagation to the event time
     np.testing.assert_allclose(ev.state, propagate(state, ev.time, MU).state, rtol=0, atol=1e-14)
 
 

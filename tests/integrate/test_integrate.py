@@ -22,6 +22,7 @@ from orbits.integrate import (
     COLLISION, MAX_STEPS, NON_FINITE, RTOL_FLOOR, STEP_UNDERFLOW, SUCCESS, BatchPropagation,
     Propagation, propagate, propagate_batch, propagate_stm,
 )
+from reference import cr3bp as reference
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
 T_LONG = 2.0 * math.pi / cr3bp.l4_linearization(MU).frequency_long
@@ -428,7 +429,9 @@ def test_cli_json_contract(capsys):
     ref = propagate(NEAR_L4, T_LONG, MU, rtol=1e-12, atol=1e-12)  # the command's default
     np.testing.assert_array_equal(data["state"], ref.state)
     assert data["steps"] == ref.steps and data["time"] == T_LONG
-    assert data["jacobi_constant"] == pytest.approx(cr3bp.jacobi_constant(NEAR_L4, MU), abs=1e-15)
+    # the hand-written C of the start (a few ulps of rounding between the two formulas)
+    assert data["jacobi_constant"] == pytest.approx(reference.jacobi_constant(NEAR_L4, MU),
+                                                    abs=1e-15)
     assert abs(data["jacobi_drift"]) < 1e-12
     assert "times" not in data and "trajectory" not in data
 

@@ -66,13 +66,14 @@ def test_mass_ratios_from_published_gms():
     assert s["pluto-charon"].mass_ratio == pytest.approx(0.1088, rel=1e-3)
 
 
-def test_same_mass_ratios_as_before():
-    """Regression: the three systems cr3bp had (before this catalogue) keep their mass ratios
-    bit for bit; the expressions are the ones cr3bp used."""
-    before = {"earth-moon": 0.012150585609624,
-              "sun-jupiter": 126712764.1 / (132712440041.279419 + 126712764.1),
-              "sun-earth": 403503.235625 / (132712440041.279419 + 403503.235625)}
-    for name, mu in before.items():
+def test_mass_ratios_bit_for_bit():
+    """Regression: Earth-Moon, Sun-Jupiter and Sun-Earth have these mass ratios bit for bit,
+    from these expressions (GM values in km^3/s^2), so results computed with them stay
+    comparable."""
+    expected = {"earth-moon": 0.012150585609624,
+                "sun-jupiter": 126712764.1 / (132712440041.279419 + 126712764.1),
+                "sun-earth": 403503.235625 / (132712440041.279419 + 403503.235625)}
+    for name, mu in expected.items():
         assert systems.SYSTEMS[name].mass_ratio == mu
 
 

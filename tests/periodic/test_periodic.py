@@ -304,22 +304,30 @@ def test_reference_sets_the_phase_section():
     assert abs((without.state - guess) @ flow) / np.linalg.norm(flow) < 1e-10
 
 
-def test_jacobi_excess_against_mpmath():
+@pytest.mark.parametrize("offset", [[0.003, -0.002, 1e-4, -2e-5],
+                                    [0.003, -0.002, 0.004, 1e-4, -2e-5, 3e-4]],
+                         ids=["planar", "spatial"])
+def test_jacobi_excess_against_mpmath(offset):
     # C(X) - C(L4) by mpmath at 40 digits (independent of the cancellation-free form)
     import mpmath as mp
+    from orbits.model.problem import CR3BP
+    d = len(offset) // 2
     for mu in (3.04e-6, EARTH_MOON):
-        xl4 = cr3bp.l4_state(mu)
-        x = xl4 + np.array([0.003, -0.002, 1e-4, -2e-5])
+        xl4 = np.zeros(2 * d)
+        xl4[:2] = 0.5 - mu, math.sqrt(3.0) / 2.0
+        x = xl4 + np.array(offset)
         with mp.workdps(40):
             m = mp.mpf(mu)
 
             def jacobi(s):
-                r1 = mp.sqrt((s[0] + m) ** 2 + s[1] ** 2)
-                r2 = mp.sqrt((s[0] - 1 + m) ** 2 + s[1] ** 2)
-                return s[0] ** 2 + s[1] ** 2 + 2 * (1 - m) / r1 + 2 * m / r2 - s[2] ** 2 - s[3] ** 2
+                rest = sum(s[k] ** 2 for k in range(2, d))
+                r1 = mp.sqrt((s[0] + m) ** 2 + s[1] ** 2 + rest)
+                r2 = mp.sqrt((s[0] - 1 + m) ** 2 + s[1] ** 2 + rest)
+                return (s[0] ** 2 + s[1] ** 2 + 2 * (1 - m) / r1 + 2 * m / r2
+                        - sum(v ** 2 for v in s[d:]))
             exact = float(jacobi([mp.mpf(float(v)) for v in x])
                           - jacobi([mp.mpf(float(v)) for v in xl4]))
-        value, _ = periodic.jacobi_excess(x, mu)
+        value, _ = CR3BP(mu, d).integral_excess(x)
         assert abs(value - exact) < 1e-11 * abs(exact)  # naive C(X) - C(L4): about 1e-9
 
 

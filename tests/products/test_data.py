@@ -1,6 +1,12 @@
-"""The data products (orbits.products.data, ``orbits data``): every file written with provenance, the
-third-order coefficients agreeing with the sympy route, family members verified by the
-integrator, series seeds, and interrupted runs leaving no partial files."""
+"""The data products (orbits.products.data, ``orbits data``): every file written with
+provenance, the third-order coefficients agreeing with the sympy route, family members verified
+by an independent integration, series seeds, and interrupted runs leaving no partial files.
+
+The sympy closed forms are evaluated at force coefficients from tests/reference/l4_expansion.py
+(sympy derivatives of the written-out potential), the Jacobi constants and closures are those
+of tests/reference/cr3bp.py (hand-written formula, scipy DOP853 on the hand-written field), so
+neither repeats the package's own computation.
+"""
 
 import csv
 import json
@@ -8,16 +14,23 @@ import os
 
 import numpy as np
 import pytest
+import sympy as sp
 
-from orbits import cli, continuation, periodic
-from orbits.model import cr3bp
+from orbits import cli, continuation
 from orbits.products import data, studies
 from orbits.series import symbolic
 from orbits.plumbing import files
 from orbits.plumbing.errors import InputError
 from orbits.series.planar import build_model
 
-from reference import EARTH_MOON
+from reference import EARTH_MOON, l4_expansion
+from reference import cr3bp as reference
+
+#: The CSV columns are written with repr (round-trip exact), so the only difference between the
+#: file's Jacobi constant and the reference's, computed from the file's state columns, is the
+#: rounding of the two formulas: five terms of size up to 3, each rounded to half an ulp.
+#: Measured: at most 2 ulps of C over the Earth-Moon long and short families.
+JACOBI_ULPS = 3
 
 
 def read_table(path):
@@ -77,8 +90,11 @@ def test_family_tables_seeded_by_the_series_and_verified(products):
         for member in table:
             x0 = np.array([float(member[k]) for k in ("x", "y", "vx", "vy")])
             t = float(member["period"])
-            assert periodic.closure_error(x0, t, EARTH_MOON) < 1e-9
-            assert float(member["jacobi_constant"]) == cr3bp.jacobi_constant(x0, EARTH_MOON)
+            end = reference.flow(x0, t, EARTH_MOON, rtol=1e-13, atol=1e-14)
+            assert np.linalg.norm(end - x0) / np.linalg.norm(x0 - reference.l4(EARTH_MOON)) \
+                < 1e-9
+            c = reference.jacobi_constant(x0, EARTH_MOON)
+            assert abs(float(member["jacobi_constant"]) - c) <= JACOBI_ULPS * np.spacing(c)
 
 
 # every monomial u^i v^j of degree 1 to 3, built here independently of orbits.series.polynomials
@@ -90,10 +106,11 @@ def test_third_order_coefficients(products):
     table = read_table(os.path.join(out, "earth-moon_third_order.csv"))
     assert {r["family"] for r in table} == {"long", "short"}
     assert {r["relation"] for r in table} == {"F1", "F2", "g", "paper"}
+    # the second route, recomputed here: sympy's closed forms (a term sympy omits is 0) at the
+    # force coefficients of the reference expansion (tangential master, as the products)
+    forces = l4_expansion.planar_arrays(EARTH_MOON, "tangential", 3)
     for family in ("long", "short"):
-        model = build_model(EARTH_MOON, family, 3)
-        # the second route, recomputed here: sympy's closed forms (a term sympy omits is 0)
-        sym = symbolic.third_order_numeric(model.expansion, family)
+        sym = symbolic.third_order_numeric(forces, family)
         rows = [r for r in table if r["family"] == family]
         for name in ("F1", "F2", "g"):
             coeffs = {(int(r["i"]), int(r["j"])): float(r["coefficient"]) for r in rows
@@ -104,8 +121,8 @@ def test_third_order_coefficients(products):
                 assert abs(coeffs[monomial] - expected) <= 1e-10 * max(1.0, abs(expected)), \
                     (name, monomial)
         # g's coefficients are not all zero or trivially equal: the reduced equation has
-        # xi'' = -omega^2 xi + ..., omega the family's linear frequency
-        omega = cr3bp.l4_linearization(EARTH_MOON).frequency(family)
+        # xi'' = -omega^2 xi + ..., omega the family's linear frequency (closed form)
+        omega = reference.l4_frequencies(EARTH_MOON)[0 if family == "long" else 1]
         g10 = next(float(r["coefficient"]) for r in rows
                    if r["relation"] == "g" and (int(r["i"]), int(r["j"])) == (1, 0))
         assert g10 == pytest.approx(-omega ** 2, rel=1e-12)
@@ -223,13 +240,29 @@ def test_vertical_convergence_table(products):
     assert sel["true_period"][0] == pytest.approx(2 * np.pi, abs=1e-4)
 
 
-def test_vertical_third_order_against_sympy(products):
-    from orbits.series import symbolic_vertical
+def vertical_closed_forms(mu):
+    """(P1..P4, g): the vertical closed forms of orbits.series.symbolic_vertical evaluated at the
+    force coefficients of the reference expansion (zeta^2 terms of N1, N2 and the xi zeta,
+    eta zeta, zeta^3 terms of N3), each a dict {(i, j): coefficient of s^i v^j}."""
+    from orbits.series import symbolic_vertical as sv
 
+    f = l4_expansion.force_coefficients(mu, "tangential", 3, spatial=True)
+    values = {sv.K1: f["k1"], sv.K2: f["k2"], sv.ALPHA: f["n1"][(0, 0, 2)],
+              sv.BETA: f["n2"][(0, 0, 2)], sv.GAMMA1: f["n3"][(1, 0, 1)],
+              sv.GAMMA2: f["n3"][(0, 1, 1)], sv.GAMMA3: f["n3"][(0, 0, 3)]}
+    sym = sv.third_order_relations()
+
+    def table(expr):
+        return {m: float(c) for m, c in sp.Poly(expr.xreplace(values), sv.S, sv.V).terms()}
+
+    return [table(p) for p in sym["P"]], table(sym["g"])
+
+
+def test_vertical_third_order_against_sympy(products):
     out, _ = products
     table = read_table(os.path.join(out, "earth-moon_vertical_third_order.csv"))
-    sym = symbolic_vertical.third_order_numeric(EARTH_MOON)  # the second route, recomputed
-    closed = dict(zip(["P1 (xi)", "P2 (eta)", "P3 (xi')", "P4 (eta')"], sym["P"]), g=sym["g"])
+    p, g = vertical_closed_forms(EARTH_MOON)  # the second route, recomputed
+    closed = dict(zip(["P1 (xi)", "P2 (eta)", "P3 (xi')", "P4 (eta')"], p), g=g)
     assert {r["relation"] for r in table} == set(closed)
     for r in table:
         monomial = (int(r["i"]), int(r["j"]))
@@ -242,8 +275,6 @@ def test_vertical_third_order_against_sympy(products):
 
 
 def test_vertical_family_and_bifurcations(products):
-    from reference import cr3bp as reference
-
     out, _ = products
     members = read_table(os.path.join(out, "earth-moon_vertical_family.csv"))
     assert len(members) == data.QUICK_PARAMETERS["vertical_count"]
@@ -259,7 +290,9 @@ def test_vertical_family_and_bifurcations(products):
     point = [b for b in bifs if b["family"] == "vertical" and b["kind"] == "branch point"]
     assert len(point) == 1
     assert float(point[0]["stability_index"]) == pytest.approx(1.0, abs=1e-7)
-    assert 0.85 < float(point[0]["z_amplitude"]) < 0.90  # issue 11: between 0.85 and 0.90
+    # an independent symmetric shooting (given with the task of the vertical family) has the
+    # index at 0.99850 for z-amplitude 0.85 and 1.00089 at 0.90: the branch point between
+    assert 0.85 < float(point[0]["z_amplitude"]) < 0.90
     branch = read_table(os.path.join(out, "earth-moon_axial_family.csv"))
     assert len(branch) == data.QUICK_PARAMETERS["branch_count"]
     assert abs(float(branch[0]["jacobi_constant"]) - float(point[0]["jacobi_constant"])) < 0.01

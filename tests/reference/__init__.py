@@ -12,6 +12,9 @@ cr3bp
 closed_forms
     Kepler's two-body motion, the Duffing oscillator's Lindstedt frequency, the Timoshenko
     beam's frequency equation.
+l4_expansion
+    Taylor coefficients of the effective potential and forces about L4 in the principal-axis
+    frame, by sympy from the written-out potential (the inputs of the third-order closed forms).
 """
 
 #: Earth-Moon mass ratio of JPL's three-body periodic-orbit catalogue (typed here from the

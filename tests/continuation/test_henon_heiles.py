@@ -1,0 +1,78 @@
+"""The model is a parameter: the Henon-Heiles system (tests/reference/henon_heiles.py, written
+from its Hamiltonian without the package) through the package's one corrector and its
+pseudo-arclength continuation, nothing in orbits/periodic or orbits/continuation changed.
+
+The orbits on the y-axis (x = px = 0, y'' = -y + y^2) are checked against references
+independent of the package's integrators: the period by quadrature of the energy integral,
+the stability index from Hill's equation x'' = -(1 + 2 y(t)) x integrated by scipy, and the
+energy of their period-doubling (index -1) found by brentq on that reference.
+"""
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from orbits.continuation import arclength
+from orbits.periodic.conditions import combine, jacobi_condition, phase_condition
+from orbits.periodic.newton import newton
+from reference import henon_heiles as hh
+
+MODEL = hh.HenonHeiles()
+SETTINGS = arclength.CorrectorSettings(tol=1e-11, max_iterations=10, rtol=1e-13, atol=1e-13)
+
+
+def correct(guess, period, energy=None):
+    conditions = combine(phase_condition(MODEL, guess),
+                         jacobi_condition(MODEL, guess, jacobi_constant=energy)
+                         if energy is not None else jacobi_condition(MODEL, guess,
+                                                                     jacobi_state=guess))
+    return newton(MODEL, guess, period, conditions, tol=1e-11, rtol=1e-13, atol=1e-13)
+
+
+def test_corrected_y_axis_orbit_against_the_quadrature_period():
+    energy = 0.1
+    exact = hh.y_axis_state(energy)
+    # a guess off the orbit and off its period; the energy row brings it back to H = 0.1
+    guess = exact + np.array([0.0, 2e-3, 0.0, 1e-3])
+    orbit = correct(guess, 1.01 * hh.y_axis_period(energy), energy)
+    assert orbit.jacobi_constant == pytest.approx(energy, abs=1e-14)  # the model's integral
+    assert orbit.period == pytest.approx(hh.y_axis_period(energy), rel=1e-11)
+    assert np.all(np.abs(orbit.state[[0, 2]]) < 1e-13)  # stays on the invariant y-axis
+    assert orbit.closure_error < 1e-10
+    # the transverse pair against Hill's equation (the trivial pair is the y block)
+    assert orbit.stability.index == pytest.approx(hh.y_axis_index(energy), abs=1e-8)
+
+
+def test_continuation_of_the_y_axis_family_to_its_period_doubling():
+    start = correct(hh.y_axis_state(0.08), hh.y_axis_period(0.08))
+    controller = arclength.StepController(
+        0.1, lambda o, tau, ds: arclength.corrector_step(o, tau, ds, SETTINGS),
+        [arclength.neighbourhood_problem])
+    orbit, tau = start, arclength.tangent(start)
+    if tau[-1] < 0.0:  # towards longer periods, i.e. higher energy
+        tau = -tau
+    members = [orbit]
+    while orbit.stability.index > -1.0 and len(members) < 40:
+        new, ds = controller.advance(orbit, tau)
+        new_tau = arclength.tangent(new, previous=tau)
+        if new.stability.index <= -1.0:
+            located, _, bracket = arclength.locate(
+                orbit, new, ds, lambda o: o.stability.index + 1.0,
+                lambda s: arclength.corrector_step(orbit, tau, s, SETTINGS))
+            break
+        members.append(new)
+        controller.accepted(new)
+        orbit, tau = new, new_tau
+    else:
+        pytest.fail(f"no period doubling in {len(members)} members")
+    assert len(members) > 3
+    for m in members[1:]:
+        energy = m.jacobi_constant
+        assert m.period == pytest.approx(hh.y_axis_period(energy), rel=1e-10)
+        assert np.all(np.abs(m.state[[0, 2]]) < 1e-12)
+        assert m.stability.index == pytest.approx(hh.y_axis_index(energy), abs=1e-7)
+    # the period doubling against brentq on the independent index
+    reference = brentq(lambda e: hh.y_axis_index(e) + 1.0, 0.13, 0.14, xtol=1e-13)
+    assert bracket <= 1e-10
+    assert located.stability.index == pytest.approx(-1.0, abs=1e-8)
+    assert located.jacobi_constant == pytest.approx(reference, abs=1e-8)
