@@ -222,7 +222,9 @@ def _read_bifurcation(spec, mu):
         columns, rows = read_csv(path)
     except OSError as exc:
         raise InputError(f"--from-bifurcation: cannot read {path!r}: {exc.strerror}") from None
-    if list(columns[1:]) != list(BIFURCATION_COLUMNS) or not int(row) < len(rows):
+    # files written before the event column are read as well
+    if list(columns[1:]) not in (list(BIFURCATION_COLUMNS), list(BIFURCATION_COLUMNS[:-1])) \
+            or not int(row) < len(rows):
         raise InputError(f"--from-bifurcation: {path!r} is not a bifurcations CSV with a row "
                          f"{row} ({len(rows)} rows)")
     rec = dict(zip(columns, rows[int(row)]))

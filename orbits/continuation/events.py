@@ -21,6 +21,11 @@ import numpy as np
 
 #: The kinds of ending of :func:`orbits.continuation.follow_family` (``Family.stop_kind``).
 STOP_KINDS = ("count", "max_distance", "bifurcation", "resonance", "turning", "failure")
+#: The machine-readable events that end a family or that it passes (``stop_event`` of a
+#: family, ``event`` of a located bifurcation), the same for planar and spatial runs; a
+#: resonance is written ``resonance p/q``.
+EVENTS = ("count", "max-distance", "jacobi-range", "collision", "fold", "pitchfork",
+          "branch-point", "period-doubling", "resonance p/q", "reached-family", "failure")
 
 #: Resonance orders whose crossing is a bifurcation of the family itself (multipliers +1, -1);
 #: higher orders are resonances.
@@ -62,14 +67,35 @@ class Critical:
         return "bifurcation" if self.q <= BIFURCATION_ORDER else "resonance"
 
 
+def critical_event(critical):
+    """The event (:data:`EVENTS`) of crossing a critical value: 'branch-point' (+1),
+    'period-doubling' (-1) or 'resonance p/q'."""
+    if critical.q == 1:
+        return "branch-point"
+    if critical.q == 2:
+        return "period-doubling"
+    return f"resonance {critical.p}/{critical.q}"
+
+
+def event_of(label):
+    """The event (:data:`EVENTS`) of a bifurcation's label ('branch point', 'pitchfork
+    (xz-plane)', 'turning point (+1 at an extremum of C)', 'resonance 1/3', ...)."""
+    for start, event in (("branch point", "branch-point"), ("period doubling", "period-doubling"),
+                         ("pitchfork", "pitchfork"), ("turning point", "fold")):
+        if label.startswith(start):
+            return event
+    return label  # 'resonance p/q'
+
+
 @dataclass(frozen=True)
 class Stop:
-    """Why a continuation ended: ``kind`` (one of :data:`STOP_KINDS`), a sentence, and the
-    crossed ``(p, q)`` for a bifurcation or resonance."""
+    """Why a continuation ended: ``kind`` (one of :data:`STOP_KINDS`), a sentence, the
+    crossed ``(p, q)`` for a bifurcation or resonance, and the event (:data:`EVENTS`)."""
 
     kind: str
     reason: str
     resonance: tuple = None
+    event: str = ""
 
 
 @dataclass(frozen=True)
@@ -139,7 +165,8 @@ class EventClassifier:
                 if abs(nu - c.value) < ON_CRITICAL_TOLERANCE or \
                         (c.q <= BIFURCATION_ORDER and abs(nu) > 1.0):
                     return Stop(c.kind, f"the first member already sits on theta/2pi = "
-                                        f"{c.p}/{c.q} (stability index {nu:.6g})", (c.p, c.q))
+                                        f"{c.p}/{c.q} (stability index {nu:.6g})", (c.p, c.q),
+                                critical_event(c))
         return None
 
     def step_problem(self, old, new, ds=None):
@@ -201,7 +228,8 @@ class EventClassifier:
                     f"{_crossing_text(critical)} at member {index}: "
                     f"C = {member.jacobi_constant:.12g}, T = {member.period:.12g}, max distance "
                     f"from L4 {member.max_distance:.6g}, stability index "
-                    f"{member.stability_index:.9g}; stopped there", (critical.p, critical.q))
+                    f"{member.stability_index:.9g}; stopped there", (critical.p, critical.q),
+                    critical_event(critical))
 
     @staticmethod
     def turning_stop(index, orbit, mirror_distance=None):
@@ -212,7 +240,8 @@ class EventClassifier:
                  f"stability index {orbit.stability.index:.9g}")
         if mirror_distance is None:
             return Stop("turning", f"the Jacobi constant turns back at {where}: a fold, where "
-                                   "the nontrivial multipliers meet +1); stopped there")
+                                   "the nontrivial multipliers meet +1); stopped there",
+                        event="fold")
         if mirror_distance < MIRROR_TOLERANCE:
             return Stop("turning", f"the Jacobi constant turns back at {where}, located on the "
                                    "turning point): the orbit is symmetric about the x-axis "
@@ -220,11 +249,11 @@ class EventClassifier:
                                    "image), so the family meets its mirror image, the "
                                    "corresponding family of L5, at a pitchfork of a family of "
                                    "x-axis-symmetric orbits, where the nontrivial multipliers "
-                                   "meet +1; stopped there")
+                                   "meet +1; stopped there", event="pitchfork")
         return Stop("turning", f"the Jacobi constant turns back at {where}, located on the "
                                f"turning point): a fold, where the nontrivial multipliers meet "
                                f"+1 (not symmetric: {mirror_distance:.1e} from its mirror "
-                               "image); stopped there")
+                               "image); stopped there", event="fold")
 
     def touch_stop(self, event, index, orbit):
         """Member ``index`` (the orbit ``orbit``) has an index within reach of +-1."""
@@ -233,25 +262,25 @@ class EventClassifier:
         return Stop("bifurcation", f"the nontrivial multipliers reach {'+1' if c.q == 1 else '-1'} "
                                    f"(stability index {nu:.9g}) at member {index}: "
                                    f"C = {orbit.jacobi_constant:.12g}, T = {orbit.period:.12g}; "
-                                   "stopped there", (c.p, c.q))
+                                   "stopped there", (c.p, c.q), critical_event(c))
 
     def distance_stop(self, index, member):
         """A :class:`Stop` if member ``index`` reaches the maximum distance, else None."""
         if self.max_distance is not None and member.max_distance >= self.max_distance:
             return Stop("max_distance", f"member {index} reaches distance "
                                         f"{member.max_distance:.6g} >= {self.max_distance:g} "
-                                        "from L4")
+                                        "from L4", event="max-distance")
         return None
 
     @staticmethod
     def count_stop(count, member):
         return Stop("count", f"{count} members computed (the last at C = "
                              f"{member.jacobi_constant:.12g}, max distance from L4 "
-                             f"{member.max_distance:.6g})")
+                             f"{member.max_distance:.6g})", event="count")
 
     @staticmethod
     def failure_stop(step, count, orbit, cause):
         """No correction at the smallest step ``step`` after ``count`` members."""
         return Stop("failure", f"the correction failed at the smallest step {step:.3g} after "
                                f"{count} members (C = {orbit.jacobi_constant:.12g}, "
-                               f"T = {orbit.period:.12g}): {cause}")
+                               f"T = {orbit.period:.12g}): {cause}", event="failure")

@@ -166,6 +166,10 @@ class Family(Result):
     warnings : tuple of str
         What went wrong on the way (also issued as
         :class:`orbits.plumbing.errors.ContinuationWarning`): a 'failure' stop.
+    stop_event : str
+        The ending, machine-readable (:data:`orbits.continuation.events.EVENTS`): 'fold',
+        'pitchfork', 'branch-point', 'period-doubling', 'resonance p/q', 'max-distance',
+        'count', 'failure'.
     """
 
     mass_ratio: float
@@ -176,6 +180,7 @@ class Family(Result):
     resonance: tuple = None
     parameters: dict = field(default_factory=dict)
     warnings: tuple = ()
+    stop_event: str = ""
 
     @property
     def states(self):
@@ -203,13 +208,14 @@ class Family(Result):
         return np.array([m.rotation_number for m in self.members])
 
     def to_dict(self):
-        """JSON data: mass_ratio, family, count, stop_kind, stop_reason, resonance ([p, q] or
-        None) and members (see :meth:`FamilyMember.to_dict`)."""
+        """JSON data: mass_ratio, family, count, stop_kind, stop_event, stop_reason, resonance
+        ([p, q] or None) and members (see :meth:`FamilyMember.to_dict`)."""
         return {
             "mass_ratio": float(self.mass_ratio),
             "family": self.family,
             "count": len(self.members),
             "stop_kind": self.stop_kind,
+            "stop_event": self.stop_event,
             "stop_reason": self.stop_reason,
             "resonance": list(self.resonance) if self.resonance else None,
             "members": [m.to_dict() for m in self.members],
@@ -305,7 +311,7 @@ def family_csv_text(family, command=None, extra=()):
         family.parameters,
         [f"frame: synodic barycentric, nondimensional; mass_ratio={family.mass_ratio!r}, "
          f"family={family.family}",
-         f"stop: {family.stop_kind}: {family.stop_reason}", *extra])
+         f"stop: {family.stop_kind} ({family.stop_event}): {family.stop_reason}", *extra])
     rows = [member.csv_row(i) for i, member in enumerate(family.members)]
     return csv_text(header, CSV_COLUMNS, rows)
 

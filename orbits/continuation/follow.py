@@ -149,7 +149,7 @@ def _follow(params, max_iterations, progress):
             if stop.kind == "failure" else ()
         issue_warnings(warnings, ContinuationWarning, stacklevel=5)
         return Family(mu, family, tuple(members), stop.kind, stop.reason, stop.resonance,
-                      params, warnings)
+                      params, warnings, stop.event)
 
     orbit = correct_orbit(params["seed_state"], params["seed_period"], mu, fix="jacobi",
                           tol=settings.tol, rtol=rtol, atol=atol,

@@ -23,6 +23,7 @@ from ..model import spatial
 from ..periodic.shooting import symmetric_of
 from ..plumbing import files
 from ..plumbing.results import Result, csv_text, jsonable
+from .events import event_of
 
 #: Samples per orbit for the distances and the z amplitude.
 SAMPLES = 401
@@ -35,7 +36,7 @@ SPATIAL_CSV_COLUMNS = CSV_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "jacobi_co
 BIFURCATION_COLUMNS = ("member", "kind", "p", "q", "component", "stability_index",
                        "arclength", "bracket", "x", "y", "z", "vx", "vy", "vz",
                        "jacobi_constant", "period", "z_amplitude",
-                       *(f"tangent_{k}" for k in range(7)), "symmetric")
+                       *(f"tangent_{k}" for k in range(7)), "symmetric", "event")
 
 
 def symmetry_label(symmetric):
@@ -146,6 +147,8 @@ class Bifurcation(Result):
         Final arclength bracket of the location.
     tangent : ndarray (7,)
         The family's tangent there (needed for branch switching).
+
+    ``event`` is the kind, machine-readable (:data:`orbits.continuation.events.EVENTS`).
     """
 
     kind: str
@@ -158,8 +161,13 @@ class Bifurcation(Result):
     tangent: np.ndarray = field(repr=False, default=None)
     orbit: object = field(repr=False, default=None, compare=False)
 
+    @property
+    def event(self):
+        """'branch-point', 'pitchfork', 'fold', 'period-doubling' or 'resonance p/q'."""
+        return event_of(self.kind)
+
     def to_dict(self):
-        return jsonable({"kind": self.kind, "p": self.p, "q": self.q,
+        return jsonable({"kind": self.kind, "event": self.event, "p": self.p, "q": self.q,
                          "component": self.component, "member": self.member.to_dict(),
                          "index_before": self.index_before, "bracket": self.bracket})
 
@@ -168,7 +176,7 @@ class Bifurcation(Result):
         return [self.index_before, self.kind, self.p, self.q, self.component,
                 float(m.indices[self.component]), m.arclength, self.bracket,
                 *map(float, m.state), m.jacobi_constant, m.period, m.z_amplitude,
-                *map(float, self.tangent), symmetry_label(m.symmetric)]
+                *map(float, self.tangent), symmetry_label(m.symmetric), self.event]
 
 
 @dataclass(frozen=True)
@@ -189,6 +197,8 @@ class SpatialFamily(Result):
     warnings : tuple of str
     reached_family : str
         With stop_kind 'reached_family': the family the branch reached (else '').
+    stop_event : str
+        The ending, machine-readable (:data:`orbits.continuation.events.EVENTS`).
     """
 
     mass_ratio: float
@@ -200,6 +210,7 @@ class SpatialFamily(Result):
     parameters: dict = field(default_factory=dict)
     warnings: tuple = ()
     reached_family: str = ""
+    stop_event: str = ""
 
     def column(self, name):
         """Array of a member field across the family."""
@@ -208,7 +219,7 @@ class SpatialFamily(Result):
     def to_dict(self):
         return jsonable({"mass_ratio": self.mass_ratio, "family": self.family,
                          "count": len(self.members), "stop_kind": self.stop_kind,
-                         "stop_reason": self.stop_reason,
+                         "stop_event": self.stop_event, "stop_reason": self.stop_reason,
                          "reached_family": self.reached_family,
                          "members": [dict(zip(CSV_COLUMNS, m.csv_row())) for m in self.members],
                          "bifurcations": [b.to_dict() for b in self.bifurcations],
@@ -270,7 +281,8 @@ def _header(family, command, what, extra=()):
         command if command is not None else "orbits.continuation.follow_spatial_family",
         family.parameters,
         [f"frame: synodic barycentric, nondimensional; mass_ratio={family.mass_ratio!r}, "
-         f"family={family.family}", f"stop: {family.stop_kind}: {family.stop_reason}",
+         f"family={family.family}",
+         f"stop: {family.stop_kind} ({family.stop_event}): {family.stop_reason}",
          *extra])
 
 

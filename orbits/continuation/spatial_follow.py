@@ -46,6 +46,10 @@ from .spatial import Bifurcation, SpatialFamily, SpatialMember
 SPATIAL_STOP_KINDS = STOP_KINDS = ("count", "max_distance", "jacobi_range", "collision",
                                    "turning", "bifurcation", "resonance", "reached_family",
                                    "failure")
+# the event (orbits.continuation.events.EVENTS) of each stop kind, where the kind decides it
+_STOP_EVENTS = {"count": "count", "max_distance": "max-distance", "jacobi_range": "jacobi-range",
+                "collision": "collision", "turning": "fold", "reached_family": "reached-family",
+                "failure": "failure"}
 
 
 def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60, step=0.05,
@@ -173,13 +177,13 @@ class _Run:
             self.progress(self.members[-1])
         return self.members[-1]
 
-    def finish(self, kind, reason):
+    def finish(self, kind, reason, event=None):
         warnings = (f"{self.family} family, mu = {self.mu!r}: {reason}",) \
             if kind == "failure" else ()
         issue_warnings(warnings, ContinuationWarning, stacklevel=4)
         return SpatialFamily(self.mu, self.family, tuple(self.members),
                              tuple(self.bifurcations), kind, reason, self.params, warnings,
-                             self.reached)
+                             self.reached, _STOP_EVENTS.get(kind) if event is None else event)
 
     def corrector(self, orbit, tau, ds):
         return arclength.corrector_step(orbit, tau, ds, self.settings)
@@ -208,7 +212,7 @@ class _Run:
             stop = self.record_crossings(orbit, new, tau, ds, s)
             if stop:  # the located orbit is the last member
                 self.add(stop[2].orbit, stop[2].member.arclength)
-                return self.finish(*stop[:2])
+                return self.finish(*stop[:2], stop[2].event)
             stop = self.reach(orbit, new, tau, ds, s) if branch else None
             if stop:
                 self.add(*stop[2:])
@@ -338,7 +342,7 @@ class _Run:
                            f"x-axis (member {n}: symmetric to {symmetric:.1e}): the family "
                            f"meets {self.reached}, at {where} (the pitchfork located on the "
                            f"symmetric family to an arclength bracket of {bracket:.1e}, where "
-                           f"the in-plane multipliers meet +1); stopped there")
+                           f"the in-plane multipliers meet +1); stopped there", "pitchfork")
 
     def limits(self, member, orbit, max_distance, jacobi_range, radius, branch):
         n = len(self.members) - 1

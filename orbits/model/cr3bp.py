@@ -205,24 +205,34 @@ def principal_frame(mass_ratio, master="tangential"):
     return np.column_stack([e1, e2]), -lam1, -lam2
 
 
+def principal_transform(states, mass_ratio, master="tangential", inverse=False):
+    """Synodic states ``(..., 2d)`` (planar d = 2, spatial d = 3) to principal-axis states
+    about L4, or back with ``inverse``; the out-of-plane axis is kept (``zeta = z``).  Inputs
+    trusted (validated by the public functions)."""
+    rot2, _, _ = principal_frame(mass_ratio, master)
+    d = states.shape[-1] // 2
+    rot = np.eye(d)
+    rot[:2, :2] = rot2
+    l4 = CR3BP(mass_ratio, d).equilibrium[:d]
+    out = np.empty_like(states)
+    if inverse:
+        out[..., :d] = states[..., :d] @ rot.T + l4
+        out[..., d:] = states[..., d:] @ rot.T
+    else:
+        out[..., :d] = (states[..., :d] - l4) @ rot
+        out[..., d:] = states[..., d:] @ rot
+    return out
+
+
 def synodic_to_principal(state, mass_ratio, master="tangential"):
     """Synodic states ``(..., 4)`` to principal-axis states (xi, eta, xi', eta') about L4."""
-    rot, _, _ = principal_frame(mass_ratio, master)
-    s = check_states(state)
-    out = np.empty_like(s)
-    out[..., :2] = (s[..., :2] - l4_position(mass_ratio)) @ rot
-    out[..., 2:] = s[..., 2:] @ rot
-    return out
+    return principal_transform(check_states(state), check_mass_ratio(mass_ratio), master)
 
 
 def principal_to_synodic(state, mass_ratio, master="tangential"):
     """Principal-axis states (xi, eta, xi', eta') about L4 to synodic states ``(..., 4)``."""
-    rot, _, _ = principal_frame(mass_ratio, master)
-    s = check_states(state)
-    out = np.empty_like(s)
-    out[..., :2] = s[..., :2] @ rot.T + l4_position(mass_ratio)
-    out[..., 2:] = s[..., 2:] @ rot.T
-    return out
+    return principal_transform(check_states(state), check_mass_ratio(mass_ratio), master,
+                               inverse=True)
 
 
 @dataclass(frozen=True)

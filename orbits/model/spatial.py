@@ -77,31 +77,16 @@ def l4_jacobian(mass_ratio):
     return jac
 
 
-def _rotation3(mass_ratio, master="tangential"):
-    rot2, _, _ = cr3bp.principal_frame(mass_ratio, master)
-    rot = np.eye(3)
-    rot[:2, :2] = rot2
-    return rot
-
-
 def synodic_to_principal(state, mass_ratio, master="tangential"):
     """Synodic states ``(..., 6)`` to principal-axis states (xi, eta, zeta, xi', eta', zeta')."""
-    rot = _rotation3(mass_ratio, master)
-    s = check_spatial_states(state)
-    out = np.empty_like(s)
-    out[..., :3] = (s[..., :3] - l4_state(mass_ratio)[:3]) @ rot
-    out[..., 3:] = s[..., 3:] @ rot
-    return out
+    return cr3bp.principal_transform(check_spatial_states(state),
+                                     cr3bp.check_mass_ratio(mass_ratio), master)
 
 
 def principal_to_synodic(state, mass_ratio, master="tangential"):
     """Principal-axis states (xi, eta, zeta, xi', eta', zeta') about L4 to synodic ``(..., 6)``."""
-    rot = _rotation3(mass_ratio, master)
-    s = check_spatial_states(state)
-    out = np.empty_like(s)
-    out[..., :3] = s[..., :3] @ rot.T + l4_state(mass_ratio)[:3]
-    out[..., 3:] = s[..., 3:] @ rot.T
-    return out
+    return cr3bp.principal_transform(check_spatial_states(state),
+                                     cr3bp.check_mass_ratio(mass_ratio), master, inverse=True)
 
 
 @dataclass(frozen=True)

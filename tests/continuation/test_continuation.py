@@ -94,7 +94,7 @@ def test_short_family_earth_moon_to_resonance(short_family):
     assert fam.rotation_numbers[0] == pytest.approx((w_long / w_short) % 1.0, abs=1e-4)
     # it stops at the 1/3 resonance (theta/2pi goes from 0.312 up to 1/3), and says so
     assert fam.stop_kind == "resonance" and fam.resonance == (1, 3)
-    assert "1/3" in fam.stop_reason
+    assert "1/3" in fam.stop_reason and fam.stop_event == "resonance 1/3"
     assert np.all(fam.rotation_numbers[:-1] < 1.0 / 3.0)
     # the located resonant orbit: nu = cos(2 pi / 3) = -1/2 by a difference monodromy of the
     # scipy flow
@@ -118,6 +118,7 @@ def test_max_distance_stop(short_family):
     limit = 0.2
     fam = continuation.follow_family(EARTH_MOON, "short", count=40, step=0.05, max_distance=limit)
     assert fam.stop_kind == "max_distance" and f"{limit:g}" in fam.stop_reason
+    assert fam.stop_event == "max-distance"
     assert len(fam.members) < len(short_family.members)
     # the last member is the first to reach the limit, by dense sampling with scipy
     distances = [sampled_max_distance(m.state, m.period, EARTH_MOON) for m in fam.members[-2:]]
@@ -427,9 +428,10 @@ def test_plot(short_family, tmp_path):
 
 def test_to_dict_is_the_cli_json(short_family):
     out = short_family.to_dict()
-    assert list(out) == ["mass_ratio", "family", "count", "stop_kind", "stop_reason",
-                         "resonance", "members"]
+    assert list(out) == ["mass_ratio", "family", "count", "stop_kind", "stop_event",
+                         "stop_reason", "resonance", "members"]
     assert out["count"] == len(short_family.members) and out["resonance"] == [1, 3]
+    assert out["stop_event"] == "resonance 1/3"
     member = out["members"][-1]
     assert list(member) == ["state", "period", "jacobi_constant", "max_distance",
                             "closure_error", "stability_index", "rotation_number",

@@ -110,7 +110,7 @@ def scipy_index(state, period, mu):
 def test_sun_jupiter_short_family_ends_where_it_meets_its_mirror_image():
     mu = SUN_JUPITER
     fam = continuation.follow_family(mu, "short", count=300, step=0.05)
-    assert fam.stop_kind == "turning" and "mirror image" in fam.stop_reason
+    assert fam.stop_kind == "turning" and fam.stop_event == "pitchfork"
     # the linear limit: rotation number omega_long / omega_short (0.0807)
     w_long, w_short = reference.l4_frequencies(mu)
     assert fam.rotation_numbers[0] == pytest.approx(w_long / w_short, abs=1e-4)

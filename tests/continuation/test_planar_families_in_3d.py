@@ -49,7 +49,7 @@ def test_short_family_in_3d_ends_at_the_pitchfork_with_its_mirror_image(sun_jupi
     fam, mu = sun_jupiter_short, SUN_JUPITER
     assert fam.stop_kind == "reached_family"
     assert "L5" in fam.reached_family and "x-axis" in fam.reached_family
-    assert "short" in fam.reached_family and "pitchfork" in fam.stop_reason
+    assert "short" in fam.reached_family and fam.stop_event == "pitchfork"
     # the pitchfork is recorded, located on the symmetric family to 1e-10 in arclength
     (fork,) = fam.bifurcations
     assert fork.kind == "pitchfork (x-axis)" and fork.bracket < 1e-10
@@ -183,7 +183,7 @@ def test_earth_moon_long_family_past_its_resonances_ends_at_a_located_fold():
     state, period = planar_seed(mu, "long")
     fam = follow_spatial_family(mu, "long", state, period, count=300, step=0.05,
                                 max_resonance_order=2)
-    assert fam.stop_kind == "turning" and "fold" in fam.stop_reason
+    assert fam.stop_kind == "turning" and fam.stop_event == "fold"
     assert "bracket" in fam.stop_reason and not fam.reached_family
     last = fam.members[-1]
     nu_in, nu_out, _ = scipy_block_indices(last.state, last.period, mu)

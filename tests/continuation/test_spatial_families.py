@@ -230,7 +230,7 @@ def test_short_family_out_of_plane_index_and_resonance_stop():
     state, period = planar_seed(MU, "short", 0.01)
     fam = follow_spatial_family(MU, "short", state, period, count=200, step=0.05,
                                 stop_at=("resonance",))
-    assert fam.stop_kind == "resonance" and "1/3" in fam.stop_reason
+    assert fam.stop_kind == "resonance" and fam.stop_event == "resonance 1/3"
     out = fam.column("out_of_plane_index")
     # the independent shooting's value: near 0.956 up to the 1/3 resonance
     assert np.all(np.abs(out - 0.956) < 0.005)
@@ -269,7 +269,7 @@ def test_bifurcation_stop(vertical_family):
     state, period = vertical_seed(MU, 0.05)
     fam = follow_spatial_family(MU, "vertical", state, period, count=70, step=0.05,
                                 stop_at=("bifurcation",))
-    assert fam.stop_kind == "bifurcation" and "branch point" in fam.stop_reason
+    assert fam.stop_kind == "bifurcation" and fam.stop_event == "branch-point"
 
 
 def test_csv_and_json_layout(vertical_family):
