@@ -46,6 +46,9 @@ MAX_COUNT = 10_000
 SPATIAL_FAMILIES = ("long", "short", "vertical", "axial")
 #: Default seed amplitude (nondimensional): small enough for the series seed to be accurate.
 SEED_AMPLITUDE = 0.01
+#: Smallest largest step: the controller halves the step down to 1/1024 of it, and members
+#: closer than about 1e-11 (the correction's threshold) in (X0, T) repeat each other.
+MIN_STEP = 1e-6
 
 
 def add_arguments(p):
@@ -61,8 +64,10 @@ def add_arguments(p):
                    help="continue the branch emanating from row ROW (0-based) of a "
                         "--bifurcations CSV written earlier (a branch point or a "
                         "pitchfork)")
-    p.add_argument("--side", type=int, choices=(1, -1), default=1,
-                   help="which direction to leave a branch point (default 1)")
+    p.add_argument("--side", type=int, choices=(1, -1), default=None,
+                   help="--family axial and --from-bifurcation: which direction to leave the "
+                        "branch point (default 1: the branch direction whose largest state "
+                        "component is positive)")
     p.add_argument("--stop-at", action="append", choices=("bifurcation", "resonance", "turning"),
                    default=None, help="3-D: end the family at this kind of event (repeatable; "
                                       "default: resonance for long/short, none otherwise)")
@@ -71,11 +76,12 @@ def add_arguments(p):
     p.add_argument("--count", type=int_option("--count", low=2, high=MAX_COUNT, why="time"),
                    default=40, metavar="N",
                    help=f"maximum number of members, 2 <= N <= {MAX_COUNT} (default 40)")
-    p.add_argument("--step", type=finite_float("--step", low=0.0, high=1.0, low_open=True),
+    p.add_argument("--step", type=finite_float("--step", low=MIN_STEP, high=1.0),
                    default=0.02, metavar="S",
-                   help="largest pseudo-arclength step in (state, period), 0 < S <= 1 "
-                        "(default 0.02); nondimensional in every --units (it mixes lengths, "
-                        "velocities and the period)")
+                   help=f"largest pseudo-arclength step in (state, period), {MIN_STEP:g} <= S "
+                        "<= 1 (default 0.02; a smaller step gives members closer than the "
+                        "corrector resolves); nondimensional in every --units (it mixes "
+                        "lengths, velocities and the period)")
     p.add_argument("--max-jacobi-change",
                    type=finite_float("--max-jacobi-change", low=0.0, low_open=True),
                    metavar="D", help="largest change of the Jacobi constant between members, "
@@ -172,6 +178,7 @@ def run(args):
 
     if (args.family is None) == (args.from_bifurcation is None):
         raise InputError("give exactly one of --family and --from-bifurcation")
+    _check_applicable(args)
     if args.from_bifurcation or args.spatial or args.family in ("vertical", "axial"):
         return run_spatial(args)
     mu = mass_ratio_of(args, l4=True)
@@ -207,6 +214,21 @@ def run(args):
         f"stop ({fam.stop_kind}): {fam.stop_reason}",
     ]
     return Report(payload, lines, tuple(f"seed: {w}" for w in seed.warnings))
+
+
+def _check_applicable(args):
+    """Refuse a flag that the chosen family or mode would ignore."""
+    spatial = bool(args.from_bifurcation or args.spatial or args.family in ("vertical", "axial"))
+    if not spatial:
+        for flag, value in (("--bifurcations", args.bifurcations), ("--stop-at", args.stop_at)):
+            if value is not None:
+                raise InputError(f"{flag} applies to 3-D runs (--spatial, --family vertical or "
+                                 f"axial, --from-bifurcation); the planar {args.family} family "
+                                 "stops at its first bifurcation or resonance")
+    if args.side is not None and not (args.from_bifurcation or args.family == "axial"):
+        raise InputError("--side applies to --family axial and --from-bifurcation (the "
+                         "direction to leave a branch point), got it with --family "
+                         f"{args.family}")
 
 
 def _read_bifurcation(spec, mu):
@@ -245,10 +267,12 @@ def _spatial_family(args, mu, progress, start=None, seed_amplitude=None, max_dis
     from .. import continuation as c
 
     options = dict(count=args.count, max_resonance_order=args.max_resonance_order,
-                   max_distance=max_distance, progress=progress)
+                   max_distance=max_distance, progress=progress,
+                   max_jacobi_change=args.max_jacobi_change)
+    side = 1 if args.side is None else args.side
     if start is not None:
         orbit, tangent = start
-        return c.branch_from(orbit, tangent, step=min(args.step, 0.02), side=args.side,
+        return c.branch_from(orbit, tangent, step=min(args.step, 0.02), side=side,
                              stop_at=tuple(args.stop_at or ()), family="branch", **options)
     if args.family in ("long", "short"):
         state, period = c.planar_seed(mu, args.family, seed_amplitude)
@@ -260,7 +284,7 @@ def _spatial_family(args, mu, progress, start=None, seed_amplitude=None, max_dis
         return c.follow_spatial_family(mu, "vertical", state, period, step=args.step,
                                        stop_at=tuple(args.stop_at or ()), **options)
     from ..continuation.axial import follow_axial_family
-    return follow_axial_family(mu, step=min(args.step, 0.02), side=args.side,
+    return follow_axial_family(mu, step=min(args.step, 0.02), side=side,
                                vertical_step=args.step, vertical_count=MAX_COUNT,
                                stop_at=tuple(args.stop_at or ()), **options)
 

@@ -64,7 +64,7 @@ def add_arguments(p):
                         f"--units (nondimensional eps >= {MIN_AMPLITUDE:g}: below it the orbit "
                         "cannot be told from L4 at integration accuracy; default 0.02, "
                         "nondimensional with --units nd)")
-    p.add_argument("--master", choices=cr3bp.MASTER_AXES, default="tangential",
+    p.add_argument("--master", choices=cr3bp.MASTER_AXES, default=None,
                    help="principal axis used as master coordinate xi of a planar family "
                         "(default tangential: the larger excursion in both families, so the "
                         "series converges further); the vertical family's master is z")
@@ -125,6 +125,10 @@ def run(args):
     mu = mass_ratio_of(args, l4=True)
     un, frame, system = units_of(args), frame_of(args), system_of(args)
     check_csv_needs_samples(args)
+    if args.family == "vertical" and args.master is not None:
+        raise InputError("--master applies to the long and short families (the vertical "
+                         "family's master coordinate is z)")
+    args.master = args.master or "tangential"
     check_outputs(csv=args.csv, plot=args.plot)
     eps = _amplitude_nd(args, un)
     model = build_model(mu, args.family, args.order, args.master)

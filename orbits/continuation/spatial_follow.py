@@ -56,7 +56,8 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
                           symmetric=None, max_resonance_order=4, stop_at=(),
                           max_distance=None, jacobi_range=None, collision_radius=1e-3,
                           start=None, tol=1e-11, max_iterations=10, rtol=1e-13, atol=1e-13,
-                          progress=None, known=None, reach_family=None, turning=None):
+                          progress=None, known=None, reach_family=None, turning=None,
+                          max_jacobi_change=None):
     """Follow a spatial family of periodic orbits about L4.
 
     Parameters
@@ -107,6 +108,9 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         in ``stop_at``): 'reached_family' at an orbit symmetric about the x-axis (a pitchfork
         where the family meets its mirror image about L5, :func:`.reach.planar_turning`; the
         end of the short family at small mu), elsewhere a fold: 'turning'.
+    max_jacobi_change : float, optional
+        Largest change of the Jacobi constant between two members (> 0): a longer step is
+        shortened.
 
     Returns
     -------
@@ -128,6 +132,8 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
                              f"{jacobi_range!r}")
         jacobi_range = (low, high)
     collision_radius = checks.check_number("collision_radius", collision_radius, low=0.0)
+    if max_jacobi_change is not None:
+        max_jacobi_change = checks.check_positive("max_jacobi_change", max_jacobi_change)
     if symmetric is None:
         symmetric = family == "vertical"
     elif isinstance(symmetric, str):
@@ -140,7 +146,8 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
     params = dict(mass_ratio=mu, family=family, count=count, step=step, symmetric=symmetric,
                   max_resonance_order=max_resonance_order, stop_at="+".join(stop_at) or "none",
                   max_distance=max_distance, jacobi_range=jacobi_range,
-                  collision_radius=collision_radius, tol=tol, rtol=rtol, atol=atol)
+                  collision_radius=collision_radius, tol=tol, rtol=rtol, atol=atol,
+                  max_jacobi_change=max_jacobi_change)
     if start is None:
         params["seed_state"] = [float(v) for v in seed_state]
         params["seed_period"] = float(seed_period)
@@ -150,7 +157,8 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         tau = arclength.tangent(orbit, symmetric)
     else:
         orbit, tau = start
-    run = _Run(mu, family, params, settings, max_resonance_order, stop_at, progress, known)
+    run = _Run(mu, family, params, settings, max_resonance_order, stop_at, progress, known,
+               max_jacobi_change)
     run.planar = start is None and symmetric is False and not np.any(orbit.state[[2, 5]])
     if run.planar and (family in ("long", "short") or "turning" in stop_at
                        if turning is None else bool(turning)):
@@ -163,8 +171,10 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
 class _Run:
     """State of one continuation: members, bifurcations and the stop."""
 
-    def __init__(self, mu, family, params, settings, max_order, stop_at, progress, known):
+    def __init__(self, mu, family, params, settings, max_order, stop_at, progress, known,
+                 max_jacobi_change=None):
         self.mu, self.family, self.params = mu, family, params
+        self.max_jacobi_change = max_jacobi_change
         self.settings, self.max_order, self.stop_at = settings, max_order, stop_at
         self.progress, self.known = progress, known
         self.members, self.bifurcations = [], []
@@ -191,8 +201,10 @@ class _Run:
     def go(self, orbit, tau, step, count, max_distance, jacobi_range, radius, branch):
         critical = resonance_values(self.max_order)
         last_step = 2.0 * MIN_STEP_FRACTION * step  # the controller's last try before it fails
-        controller = StepController(step, self.corrector, [arclength.neighbourhood_problem,
-                                                           bif.index_problem(critical, last_step)])
+        checks_ = [arclength.neighbourhood_problem, bif.index_problem(critical, last_step)]
+        if self.max_jacobi_change is not None:
+            checks_.insert(0, arclength.jacobi_change_problem(self.max_jacobi_change))
+        controller = StepController(step, self.corrector, checks_)
         s, jacobi_sign = 0.0, 0.0
         rate = arclength.jacobi_slope(orbit, tau) if self.turning else 0.0
         self.add(orbit, 0.0)

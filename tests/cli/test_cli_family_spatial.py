@@ -95,3 +95,29 @@ def test_bad_input_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, words):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0] and "Traceback" not in err[0]
     assert not (tmp_path / "out.csv").exists()
+
+
+def test_max_jacobi_change_holds_in_3d(tmp_path, capsys):
+    # the largest step 0.05 changes C by 3e-3 to 1e-2 per member on the vertical family; the
+    # limit 1e-4 shortens the steps, checked on the written states by the hand formula
+    path = tmp_path / "vertical.csv"
+    assert main(["family", "--family", "vertical", "--count", "4", "--step", "0.05",
+                 "--max-jacobi-change", "1e-4", "--csv", str(path)]) == 0
+    capsys.readouterr()
+    rows = table(path)
+    jacobi = [reference.jacobi_constant([float(r[k]) for k in JPL[:6]], MU) for r in rows]
+    assert len(jacobi) == 4 and 0.0 < np.max(np.abs(np.diff(jacobi))) <= 1e-4
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--family", "long", "--bifurcations", "b.csv"], "--bifurcations"),
+    (["--family", "short", "--stop-at", "turning"], "--stop-at"),
+    (["--family", "vertical", "--side", "-1"], "--side"),
+    (["--family", "long", "--spatial", "--side", "1"], "--side"),
+    (["--family", "long", "--step", "1e-300"], "--step"),
+])
+def test_flags_that_would_be_ignored_are_refused(tmp_path, capsys, argv, flag):
+    assert exit_code(["family", *argv, "--csv", str(tmp_path / "f.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and flag in err
+    assert not (tmp_path / "f.csv").exists()

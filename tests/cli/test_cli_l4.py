@@ -153,3 +153,14 @@ def test_spatial_state_on_propagate_and_correct(capsys):
             status = exc.code
         assert status == 2
         assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_master_is_refused_for_the_vertical_family(capsys):
+    # the vertical family's master is z: a --master the series would ignore is refused
+    try:
+        status = cli.main(["l4", "--family", "vertical", "--master", "radial",
+                           "--amplitude", "0.05"])
+    except SystemExit as exc:
+        status = exc.code
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and "--master" in err
