@@ -6,21 +6,23 @@ Run by hand::
     python benchmarks/bench_series.py --calibrate  # defect against true closure, a grid
 
 Build times: single core (BLAS threads pinned to one before numpy loads), best of several
-repeats of :func:`orbits.series.planar.build_model` after a warm-up (numba compilation or its on-disk
-cache load is not timed), split into the stages (force expansion, relations with the reduced
-equation, Lindstedt-Poincare with the slave series).  Side by side in the same run, the
-baseline is the sympy closed-form route at third order (:func:`orbits.series.symbolic.third_order_relations`,
-then its numeric evaluation), the only other way the package has of computing relations.
+repeats of :func:`orbits.series.models.build_model` after a warm-up (numba compilation or its
+on-disk cache load is not timed), split into the stages (force expansion, relations with the
+reduced equation, Lindstedt-Poincare with the slave series).  Side by side in the same run, the
+baseline is the sympy closed-form route at third order
+(:func:`orbits.series.symbolic.third_order_relations`, then its numeric evaluation), the only
+other way the package has of computing relations.
 
 Targets (Earth-Moon, tangential master, both families): order 25 under 0.1 s, order 40 under
 0.5 s, order 40 without the sine-secular warning.
 
 Calibration: for mu in {0.0121505856, 0.001}, both families, orders 3..25 and amplitudes from a
 quarter of the estimated radius of convergence to three times it, the predicted closure
-(:meth:`orbits.series.planar.L4Model.defect`) against the true closure |X(T) - X0| / |X0 - X_L4| of
-``orbits.propagate(state, period, mu, rtol=1e-13, atol=1e-13)``; prints the distribution of
-log10(true / predicted) where the true closure is above the integration floor (1e-10), and how
-the thresholds 1e-4 (warning) and 1e-1 (refusal) sort the cases.
+(:meth:`orbits.series.models.SeriesModel.defect`) against the true closure
+|X(T) - X0| / |X0 - X_L4| of ``orbits.propagate(state, period, mu, rtol=1e-13, atol=1e-13)``;
+prints the distribution of log10(true / predicted) where the true closure is above the
+integration floor (1e-10), and how the thresholds of :mod:`orbits.series.verdict`,
+``DEFECT_WARNING`` (1e-4, warning) and ``DEFECT_FAILURE`` (1, refusal), sort the cases.
 """
 
 import os
@@ -42,7 +44,7 @@ from orbits.series.expansion import force_expansion  # noqa: E402
 from orbits.series.lindstedt import lindstedt_series  # noqa: E402
 from orbits.plumbing.errors import NumericalFailure  # noqa: E402
 from orbits.series.relations import build_relations  # noqa: E402
-from orbits.series.planar import build_model  # noqa: E402
+from orbits.series.models import build_model  # noqa: E402
 from orbits.series.verdict import DEFECT_FAILURE, DEFECT_WARNING  # noqa: E402
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
@@ -66,7 +68,7 @@ def stages(family, order):
     t_exp = best_of(lambda: force_expansion(MU, order), 3)
     t_rel = best_of(lambda: build_relations(exp, family, order), 3)
     t_lin = best_of(lambda: lindstedt_series(rel.reduced.coefficients, rel.frequency, order,
-                                             (rel.f1_complex, rel.f2_complex)), 3)
+                                             tuple(rel.slaves_complex)), 3)
     return t_exp, t_rel, t_lin
 
 

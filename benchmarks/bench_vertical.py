@@ -1,4 +1,4 @@
-"""Benchmark of the vertical-family series model build (orbits.series.vertical).
+"""Benchmark of the vertical-family series model build (``build_model(mu, "vertical", N)``).
 
 Run by hand::
 
@@ -6,12 +6,12 @@ Run by hand::
 
 Single core (BLAS threads pinned to one before numpy loads), best of several repeats after a
 warm-up (numba compilation or its on-disk cache load is not timed), split into the stages:
-3-D force expansion, vertical relations with the reduced equation, Lindstedt-Poincare (the
-rest of :func:`orbits.series.vertical.build_vertical_model`: radius estimate, checks, is the
+3-D force expansion, vertical relations with the reduced equation, Lindstedt-Poincare with the
+slave series (the rest of :func:`orbits.series.models.build_model`: radius estimate, checks, is the
 difference to the total).  Side by side in the same run, the baseline is the sympy closed form
 at third order (:mod:`orbits.series.symbolic_vertical`), the only other route to the relations.
 
-Target (issue 10): the order-25 build under 0.3 s on one core.  Also printed: the predicted
+Target: the order-25 build under 0.3 s on one core.  Also printed: the predicted
 closure (the orbit's own defect figure) at z-amplitude 0.05 for each order.
 """
 
@@ -27,8 +27,9 @@ import warnings  # noqa: E402
 from orbits.model import systems  # noqa: E402
 from orbits.series import spatial_expansion  # noqa: E402
 from orbits.series import symbolic_vertical  # noqa: E402
-from orbits.series.lindstedt import lindstedt_poincare  # noqa: E402
-from orbits.series.vertical import build_vertical_model, build_vertical_relations  # noqa: E402
+from orbits.series.lindstedt import lindstedt_series  # noqa: E402
+from orbits.series.models import build_vertical_model  # noqa: E402
+from orbits.series.relations import build_relations  # noqa: E402
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
 ORDERS = (3, 9, 15, 25, 35)
@@ -53,10 +54,11 @@ def main():
     totals = {}
     for order in ORDERS:
         exp = spatial_expansion.force_expansion(MU, order)
-        rel = build_vertical_relations(exp, order)
+        rel = build_relations(exp, "vertical", order)
         t_exp = best(lambda: spatial_expansion.force_expansion(MU, order))
-        t_rel = best(lambda: build_vertical_relations(exp, order))
-        t_lp = best(lambda: lindstedt_poincare(rel.g, order))
+        t_rel = best(lambda: build_relations(exp, "vertical", order))
+        t_lp = best(lambda: lindstedt_series(rel.reduced.coefficients, rel.frequency, order,
+                                             tuple(rel.slaves_complex)))
         totals[order] = best(lambda: build_vertical_model(MU, order))
         defect = build_vertical_model(MU, order).defect(0.05)
         print(f"{order:5d} {t_exp:10.4f} {t_rel:10.4f} {t_lp:10.4f} {totals[order]:9.4f}"

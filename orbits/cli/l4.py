@@ -120,7 +120,7 @@ def _sampled(args, orbit, mu, un, frame, system, payload):
 def run(args):
     from ..periodic import verify_orbit
     from ..plumbing.files import atomic_write_group
-    from ..series.planar import build_model
+    from ..series.models import build_model
 
     mu = mass_ratio_of(args, l4=True)
     un, frame, system = units_of(args), frame_of(args), system_of(args)

@@ -27,13 +27,13 @@ def series_seed(mass_ratio, family, amplitude=0.01, order=SEED_ORDER):
 
     Returns
     -------
-    orbits.series.planar.SeriesOrbit
+    orbits.series.verdict.SeriesOrbit
         ``build_model(mass_ratio, family, order).orbit(amplitude)``: its ``state`` (synodic, at
         phase 0) and ``period`` are the guess of :func:`follow_family`'s first member (pass them
         as ``seed_state`` and ``seed_period``); ``warnings`` says if the amplitude is large for
         the series.
     """
-    from ..series.planar import build_model
+    from ..series.models import build_model
 
     return build_model(mass_ratio, family, order).orbit(amplitude)
 
@@ -54,7 +54,7 @@ def planar_seed(mass_ratio, family, amplitude=0.01, order=9):
 
 def vertical_seed(mass_ratio, amplitude=0.05, order=15):
     """The vertical series orbit of z-amplitude ``amplitude``: (state, period)."""
-    from ..series.vertical import build_vertical_model
+    from ..series.models import build_vertical_model
 
     orbit = build_vertical_model(mass_ratio, order).orbit(amplitude)
     return orbit.state, orbit.period

@@ -68,7 +68,7 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         Label of the family ('long', 'short', 'vertical', 'axial', ...).
     seed_state, seed_period : array_like (6,), float
         Guess of the first member (corrected at fixed Jacobi constant); e.g. the series orbit
-        of :func:`orbits.series.vertical.build_vertical_model` or a planar series orbit with z = 0.
+        of :func:`orbits.series.models.build_vertical_model` or a planar series orbit with z = 0.
     count : int
         Maximum number of members.
     step : float

@@ -42,7 +42,7 @@ from ..plumbing.errors import InputError
 #: Routh's critical mass ratio: L4 is linearly stable only for mu below it.
 ROUTH_MASS_RATIO = (1.0 - math.sqrt(23.0 / 27.0)) / 2.0
 
-#: The planar L4 families; the spatial model adds "vertical" (:mod:`orbits.series.vertical`).
+#: The planar L4 families; the spatial model adds "vertical" (:mod:`orbits.series.models`).
 FAMILIES = ("long", "short")
 MASTER_AXES = ("tangential", "radial")
 

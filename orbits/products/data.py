@@ -40,7 +40,7 @@ from . import data_spatial, studies
 from ..plumbing import files
 from ..plumbing.errors import InputError
 from ..series.polynomials import monomials
-from ..series.planar import build_model
+from ..series.models import build_model
 
 SYSTEM = "earth-moon"
 #: Parameters of the full products.

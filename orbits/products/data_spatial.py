@@ -8,7 +8,7 @@
 ``earth-moon_vertical_third_order.csv``
     The degree-<=3 coefficients of the vertical relations ``xi, eta, xi', eta' = P1..P4(zeta,
     zeta')`` and of the reduced equation ``zeta'' = g(zeta, zeta')`` from the numeric engine
-    (:mod:`orbits.series.vertical_relations`) beside the sympy closed forms
+    (:mod:`orbits.series.relations`) beside the sympy closed forms
     (:func:`orbits.series.symbolic_vertical.third_order_numeric`).
 ``earth-moon_vertical_family.csv``, ``earth-moon_axial_family.csv``
     The vertical family from its series orbit, continued through its branch point, and the
@@ -38,7 +38,7 @@ _RELATIONS = ("P1 (xi)", "P2 (eta)", "P3 (xi')", "P4 (eta')")
 def vertical_third_order_text(mass_ratio, command, parameters):
     """CSV text of the third-order vertical coefficients, numeric engine beside sympy."""
     from ..series.symbolic_vertical import third_order_numeric  # sympy only here
-    from ..series.vertical import build_vertical_model
+    from ..series.models import build_vertical_model
 
     rel = build_vertical_model(mass_ratio, 3).relations
     sym = third_order_numeric(mass_ratio)
@@ -55,7 +55,7 @@ def vertical_third_order_text(mass_ratio, command, parameters):
             [f"mass_ratio={mass_ratio!r}; s = zeta = z, v = zeta' (synodic time); xi, eta on "
              "the principal axes at L4 (orbits.model.spatial, tangential master axis)",
              "relation Pk: coordinate = sum c s^i v^j; g: zeta'' = sum c s^i v^j",
-             "coefficient: numeric engine (orbits.series.vertical_relations); sympy: closed forms of "
+             "coefficient: numeric engine (orbits.series.relations); sympy: closed forms of "
              "orbits.series.symbolic_vertical.third_order_numeric; difference = coefficient - sympy"]):
         buf.write(line + "\n")
     writer = csv.writer(buf, lineterminator="\n")

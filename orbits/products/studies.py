@@ -1,7 +1,7 @@
 """Order-convergence studies of the L4 series on any ``concurrent.futures.Executor``.
 
-:func:`convergence_sweep` evaluates the Lindstedt-Poincare series of :mod:`orbits.series.planar`
-(or :mod:`orbits.series.vertical`) for every (mass ratio, family, order, amplitude) case and
+:func:`convergence_sweep` evaluates the Lindstedt-Poincare series of :mod:`orbits.series.models`
+(every family) for every (mass ratio, family, order, amplitude) case and
 measures it with the numba integrator (:func:`orbits.periodic.verify_orbit`): the relative closure
 of the series orbit over its own period and, with ``correct=True``, its period and state errors
 against the true periodic orbit at the same Jacobi constant.  The result is one row per case in a
@@ -32,7 +32,7 @@ amplitude), and rows come back in case order, not completion order.
 Failures
 --------
 A case that fails numerically -- an amplitude far past the series' radius of convergence
-(:meth:`orbits.series.planar.L4Model.check_amplitude`), an integration or correction failure,
+(:meth:`orbits.series.models.SeriesModel.check_amplitude`), an integration or correction failure,
 a model that cannot be built (internal resonance), a series state the verification refuses (an
 amplitude so small that the state is L4 itself) -- becomes a row with ``status`` 'failed', the
 stage and the message in ``message`` and NaN in what was not reached; the sweep goes on.  Warnings
@@ -57,7 +57,7 @@ from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import csv_text, read_csv
 from ..integrate.limits import VERIFY_ATOL, VERIFY_RTOL
 from ..periodic import check_correction_tolerances, verify_orbit
-from ..series.planar import build_model
+from ..series.models import build_model
 from ..series.verdict import DEFECT_WARNING
 
 #: Columns of a sweep row.  Times in seconds, frame synodic barycentric, nondimensional units.
@@ -65,7 +65,7 @@ from ..series.verdict import DEFECT_WARNING
 #: mass_ratio, family, master, order, amplitude (eps, first-harmonic amplitude of the master
 #: coordinate), radius_of_convergence (estimate in eps), frequency and period of the series
 #: orbit (synodic units), jacobi_constant of its state, defect (the orbit's own predicted
-#: closure error, :meth:`orbits.series.planar.L4Model.defect`), closure_error
+#: closure error, :meth:`orbits.series.models.SeriesModel.defect`), closure_error
 #: ``|X(T) - X0| / |X0 - X_L4|`` measured by integration, period_error
 #: ``(T_series - T_true) / T_true`` and state_error ``|X_series - X_true| / |X_true - X_L4|``
 #: against the true orbit at the same Jacobi constant (NaN without ``correct``), true_period,
@@ -245,7 +245,7 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
         Where the cases run (see the module docs): None for serially in this process,
         :func:`process_pool` for local processes, ``Client.get_executor()`` for dask.
     master : {'tangential', 'radial'}
-        Master axis of the series (see :func:`orbits.series.planar.build_model`).
+        Master axis of the series (see :func:`orbits.series.models.build_model`).
     rtol, atol : float
         Integrator tolerances of the verification, each in (0, 1); with ``correct`` in
         (0, 1e-8] (:func:`orbits.periodic.check_correction_tolerances`).

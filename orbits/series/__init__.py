@@ -2,7 +2,8 @@
 polynomials of the master's coordinate and velocity -> reduced (Duffing-like) equation ->
 Lindstedt-Poincare series -> the series model and the verdict on each orbit.
 
-:mod:`.planar` builds the long- and short-period families, :mod:`.vertical` the vertical one;
-:mod:`.verdict` holds the shared orbit result and its predicted closure error; :mod:`.symbolic`
-and :mod:`.symbolic_vertical` are exact sympy derivations of the low orders, for checking.
+:mod:`.relations` is the one relation engine over a chosen master mode (long, short or
+vertical), :mod:`.models` the one model class built on it; :mod:`.verdict` holds the orbit
+result and its predicted closure error; :mod:`.symbolic` and :mod:`.symbolic_vertical` are
+exact sympy derivations of the low orders, for checking.
 """

@@ -54,6 +54,19 @@ class ForceExpansion:
     n2: np.ndarray
     rotation: np.ndarray
 
+    #: Number of coordinates (xi, eta).
+    dimension = 2
+
+    @property
+    def stiffnesses(self):
+        """(k1, k2), in the order of the coordinates."""
+        return (self.k1, self.k2)
+
+    @property
+    def forces(self):
+        """(N1, N2): the force polynomials acting on (xi'', eta''), indexed [i, j] by powers."""
+        return (self.n1, self.n2)
+
 
 def _inverse_distance(d0_dot_axes, degree):
     """Coefficients of 1/|d0 + xi e1 + eta e2| to ``degree`` >= 2 (``d0_dot_axes = (d0.e1, d0.e2)``)."""
@@ -71,22 +84,32 @@ def _inverse_distance(d0_dot_axes, degree):
     return total
 
 
-def effective_potential_expansion(mass_ratio, degree, master="tangential"):
-    """Coefficients of Omega(xi, eta) about L4 to total ``degree`` (>= 2) in the principal-axis
-    frame (layout of :mod:`orbits.series.polynomials`)."""
+def potential_about_l4(mass_ratio, degree, master, dimension, inverse_distance):
+    """Omega about L4 in a principal-axis frame to total ``degree`` (>= 2), as a dense array with
+    ``dimension`` axes (xi, eta[, zeta]): the centrifugal term ``(x^2 + y^2) / 2`` (no zeta part)
+    plus the primaries' ``mass * inverse_distance(d0 . (e1, e2), degree)``, ``d0`` the unit
+    vector from each primary to L4 (module docs).  Shared by the planar and spatial
+    expansions, each with its own layout of ``1/|d0 + d|``."""
     mu = cr3bp.check_mass_ratio(mass_ratio)
     degree = check_integer("degree", degree, 2)
     rot, _, _ = cr3bp.principal_frame(mu, master)
     l4 = cr3bp.l4_position(mu)
-    omega = poly.zeros(degree)
-    omega[0, 0] = 0.5 * l4 @ l4
-    omega[1, 0], omega[0, 1] = l4 @ rot[:, 0], l4 @ rot[:, 1]
-    omega[2, 0] = omega[0, 2] = 0.5
+    omega = np.zeros((degree + 1,) * dimension)
+    unit = np.eye(dimension, dtype=int)
+    omega[(0,) * dimension] = 0.5 * l4 @ l4
+    omega[tuple(unit[0])], omega[tuple(unit[1])] = l4 @ rot[:, 0], l4 @ rot[:, 1]
+    omega[tuple(2 * unit[0])] = omega[tuple(2 * unit[1])] = 0.5
     for mass, primary in ((1.0 - mu, np.array([-mu, 0.0])), (mu, np.array([1.0 - mu, 0.0]))):
         d0 = l4 - primary
         d0 = d0 / np.linalg.norm(d0)  # |d0| = 1 exactly in theory; normalise away rounding
-        omega = omega + mass * _inverse_distance(d0 @ rot, degree)
+        omega = omega + mass * inverse_distance(d0 @ rot, degree)
     return omega
+
+
+def effective_potential_expansion(mass_ratio, degree, master="tangential"):
+    """Coefficients of Omega(xi, eta) about L4 to total ``degree`` (>= 2) in the principal-axis
+    frame (layout of :mod:`orbits.series.polynomials`)."""
+    return potential_about_l4(mass_ratio, degree, master, 2, _inverse_distance)
 
 
 def force_expansion(mass_ratio, degree, master="tangential"):

@@ -64,21 +64,6 @@ def derivative(a, variable):
     return out
 
 
-def substitute_second(p, f, degree=None):
-    """``p(x, f(x, y))`` truncated at ``degree``, by Horner's rule in the second variable.
-
-    ``f`` must have no constant term, so that the truncation is exact.
-    """
-    if degree is None:
-        degree = total_degree(p)
-    n = p.shape[0]
-    acc = zeros(n - 1)
-    for j in range(min(degree, n - 1), -1, -1):
-        acc = _multiply(acc, f, degree)
-        acc[:, 0] += p[:, j]
-    return truncate(acc, degree)
-
-
 def evaluate(a, x, y):
     """Value of the polynomial at points ``(x, y)`` (arrays broadcast together)."""
     return np.polynomial.polynomial.polyval2d(x, y, a)

@@ -1,10 +1,11 @@
-"""The reduced 1-DOF equation ``xi'' = g(xi, xi')`` and the basis it is carried in.
+"""The reduced 1-DOF equation ``u'' = g(u, u')`` of the master coordinate u (xi in the plane,
+zeta for the vertical mode) and the basis it and the slave relations are carried in.
 
-A stage of the method between the invariant relations (:mod:`orbits.series.relations`, which build g
-degree by degree alongside F1 and F2, since the invariance conditions need it) and the
+A stage of the method between the invariant relations (:mod:`orbits.series.relations`, which
+build g degree by degree alongside the slaves, since the invariance conditions need it) and the
 Lindstedt-Poincare series (:mod:`orbits.series.lindstedt`).
 
-Basis.  With ``(u, v) = (xi, xi')``, ``w`` the linear frequency and ``V = v / w``, put
+Basis.  With ``(u, v) = (u, u')``, ``w`` the linear frequency and ``V = v / w``, put
 ``z = u - i V``: the linear flow is ``z' = i w z`` and the linear orbit ``z = eps e^(i tau)``.
 A real polynomial of total degree N is carried as complex coefficients::
 
@@ -24,6 +25,8 @@ conditioned at low degree only.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
+
 import numpy as np
 
 from . import polynomials as poly
@@ -35,21 +38,18 @@ def circle_samples(degree):
     return m, 2.0 * np.pi * np.arange(m) / m
 
 
-def harmonic_index(n, m):
-    """Indices into an m-point FFT of the harmonics 2p - n, p = 0..n, of a degree-n form."""
-    return (2 * np.arange(n + 1) - n) % m
-
-
 def forms_to_complex(values, degree):
-    """Complex coefficients c[n, p] from samples ``values[n]`` of each degree-n form on the circle.
+    """Complex coefficients c[..., n, p] from samples ``values[..., n, :]`` of each degree-n form
+    on the circle.
 
-    ``values`` is (degree + 1, m) with m = 2 degree + 2 (see :func:`circle_samples`).
+    ``values`` is (..., degree + 1, m) with m = 2 degree + 2 (see :func:`circle_samples`):
+    several polynomials at once along the leading axes.
     """
-    m = values.shape[1]
-    spec = np.fft.fft(values, axis=1) / m
-    out = np.zeros((degree + 1, degree + 1), dtype=complex)
-    for n in range(degree + 1):
-        out[n, :n + 1] = spec[n, harmonic_index(n, m)]
+    m = values.shape[-1]
+    spec = np.fft.fft(values, axis=-1) / m
+    # c[n, p] is the bin of harmonic 2p - n; entries p > n stay zero
+    n, p = np.indices((degree + 1, degree + 1))
+    out = np.where(p <= n, spec[..., n, (2 * p - n) % m], 0.0)
     return out
 
 
@@ -71,10 +71,12 @@ def monomials_to_complex(p, frequency, degree=None):
     return forms_to_complex(values, degree)
 
 
+@lru_cache(maxsize=8)
 def _basis_matrices(degree):
     """B[n][j, p]: coefficient of t^j in (1 - i t)^p (1 + i t)^(n - p), n = 0..degree.
 
-    Built by the recursion: multiplying by (1 + i t) adds a zbar, by (1 - i t) a z.
+    Built by the recursion: multiplying by (1 + i t) adds a zbar, by (1 - i t) a z.  Cached
+    (read-only): one build converts every slave and g at the same degree.
     """
     mats = [np.ones((1, 1), dtype=complex)]
     for n in range(1, degree + 1):
@@ -85,20 +87,26 @@ def _basis_matrices(degree):
         cur[:n, n] += prev[:, n - 1]
         cur[1:, n] += -1j * prev[:, n - 1]   # times (1 - i t): one more z
         mats.append(cur)
-    return mats
+    for mat in mats:
+        mat.setflags(write=False)
+    return tuple(mats)
 
 
 def complex_to_monomials(c, frequency):
-    """Monomial coefficients ``p[i, j]`` of u^i v^j of a polynomial given in the complex basis.
+    """Monomial coefficients ``p[..., i, j]`` of u^i v^j of polynomials ``c[..., n, p]`` given in
+    the complex basis (several at once along the leading axes).
 
     ``z^p zbar^(n-p) = u^n (1 - i t)^p (1 + i t)^(n-p)`` with ``t = V / u`` and ``V = v / w``.
     """
-    degree = c.shape[0] - 1
-    out = np.zeros((degree + 1, degree + 1))
+    degree = c.shape[-1] - 1
+    out = np.zeros(c.shape[:-2] + (degree + 1, degree + 1))
+    present = np.any(c != 0.0, axis=-1)   # zero forms (e.g. by a symmetry) stay zero
     for n, mat in enumerate(_basis_matrices(degree)):
-        acc = (mat @ c[n, :n + 1]).real
         j = np.arange(n + 1)
-        out[n - j, j] = acc / frequency ** j
+        scale = frequency ** j
+        for k in np.ndindex(c.shape[:-2]):   # one product per polynomial (its own rounding)
+            if present[k + (n,)]:
+                out[k + (n - j, j)] = (mat @ c[k + (n, slice(0, n + 1))]).real / scale
     return out
 
 
@@ -116,18 +124,19 @@ def evaluate_complex(c, u, v, frequency):
 
 @dataclass(frozen=True)
 class ReducedEquation:
-    """The reduced equation ``xi'' = g(xi, xi')`` of one L4 mode, truncated at total degree N.
+    """The reduced equation ``u'' = g(u, u')`` of one L4 mode (u its master coordinate),
+    truncated at total degree N.
 
     Attributes
     ----------
     frequency : float
-        Linear frequency w (synodic time units): ``g = -w^2 xi + (degree >= 2)``.
+        Linear frequency w (synodic time units): ``g = -w^2 u + (degree >= 2)``.
     degree : int
         N.
     coefficients : ndarray (N + 1, N + 1), complex
-        ``c[n, p]`` of ``z^p conj(z)^(n - p)``, ``z = xi - i xi' / w`` (see module docs).
+        ``c[n, p]`` of ``z^p conj(z)^(n - p)``, ``z = u - i u' / w`` (see module docs).
     g : ndarray (N + 1, N + 1)
-        The same polynomial in monomials: ``g[i, j]`` of ``xi^i xi'^j``.
+        The same polynomial in monomials: ``g[i, j]`` of ``u^i u'^j``.
     """
 
     frequency: float
@@ -136,11 +145,11 @@ class ReducedEquation:
     g: np.ndarray
 
     def evaluate(self, u, v):
-        """g(u, v): xi'' (synodic units) at master states (u, v) = (xi, xi'), in the stable basis."""
+        """g(u, v): u'' (synodic units) at master states (u, v) = (u, u'), in the stable basis."""
         return evaluate_complex(self.coefficients, u, v, self.frequency)
 
     def degree_norms(self):
-        """Largest value of each homogeneous part g_n on the unit circle of (xi, xi'/w), to
+        """Largest value of each homogeneous part g_n on the unit circle of (u, u'/w), to
         within a factor sqrt(n + 1) (the l2 norm of its Fourier coefficients)."""
         return np.sqrt((np.abs(self.coefficients) ** 2).sum(axis=1))
 

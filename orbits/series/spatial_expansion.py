@@ -12,6 +12,7 @@ import numpy as np
 from ..model import cr3bp
 from ..plumbing.checks import check_integer
 from . import trivariate
+from .expansion import potential_about_l4
 
 @dataclass(frozen=True)
 class SpatialForceExpansion:
@@ -45,6 +46,20 @@ class SpatialForceExpansion:
     n2: np.ndarray
     n3: np.ndarray
     rotation: np.ndarray
+
+    #: Number of coordinates (xi, eta, zeta).
+    dimension = 3
+
+    @property
+    def stiffnesses(self):
+        """(k1, k2, k3), in the order of the coordinates."""
+        return (self.k1, self.k2, self.k3)
+
+    @property
+    def forces(self):
+        """(N1, N2, N3): the force polynomials acting on (xi'', eta'', zeta''), indexed
+        [i, j, k] by powers."""
+        return (self.n1, self.n2, self.n3)
 
 
 @numba.njit(cache=True)
@@ -82,21 +97,8 @@ def _inverse_distance(a0, a1, degree):
 
 def effective_potential_expansion(mass_ratio, degree, master="tangential"):
     """Omega(xi, eta, zeta) about L4 to total ``degree`` (>= 2) as a cube ``c[i, j, k]``."""
-    mu = cr3bp.check_mass_ratio(mass_ratio)
-    degree = check_integer("degree", degree, 2)
-    rot, _, _ = cr3bp.principal_frame(mu, master)
-    l4 = cr3bp.l4_position(mu)
-    omega = np.zeros((degree + 1,) * 3)
-    # the centrifugal term (x^2 + y^2) / 2 has no z part
-    omega[0, 0, 0] = 0.5 * l4 @ l4
-    omega[1, 0, 0], omega[0, 1, 0] = l4 @ rot[:, 0], l4 @ rot[:, 1]
-    omega[2, 0, 0] = omega[0, 2, 0] = 0.5
-    for mass, primary in ((1.0 - mu, np.array([-mu, 0.0])), (mu, np.array([1.0 - mu, 0.0]))):
-        d0 = l4 - primary
-        d0 = d0 / np.linalg.norm(d0)  # |d0| = 1 exactly in theory; normalise away rounding
-        a0, a1 = d0 @ rot
-        omega = omega + mass * _inverse_distance(a0, a1, degree)
-    return omega
+    return potential_about_l4(mass_ratio, degree, master, 3,
+                              lambda axes, n: _inverse_distance(axes[0], axes[1], n))
 
 
 def force_expansion(mass_ratio, degree, master="tangential"):

@@ -1,7 +1,7 @@
 """Closed-form third-order vertical relations, reduced equation and series with sympy.
 
-An independent route to the numbers of :mod:`orbits.series.vertical` at degree 3, written by hand from
-the potential rather than from the engine's expansion.
+An independent route to the vertical relations of :mod:`orbits.series.relations` at degree 3,
+written by hand from the potential rather than from the engine's expansion.
 
 Forces.  With ``l`` the synodic position vector of L4 (from the barycentre) and ``d`` the
 displacement from L4, the Legendre terms ``T2 = (3 X^2 - rho^2) / 2``,
@@ -18,7 +18,7 @@ summed over the primaries with
 zeta, and enter the relations at degree >= 4 only.)
 
 Relations at degree 2 (``P_i = a_i s^2 + b_i s v + c_i v^2``, ``(s, v) = (zeta, zeta')``) solve the
-invariance conditions of :mod:`orbits.series.vertical` with ``g = -s``; then
+invariance conditions of :mod:`orbits.series.relations` (vertical mode) with ``g = -s``; then
 ``g3 = s (gamma1 P1 + gamma2 P2) + gamma3 s^3``.  Writing ``g3 = sum c_ij s^i v^j``, the
 Lindstedt-Poincare series with ``z = eps cos tau + eps^3 z3(tau)`` gives::
 

@@ -1,9 +1,9 @@
-"""The series orbit and the verdict on it, shared by the planar and the vertical families.
+"""The series orbit and the verdict on it, for every family of :mod:`orbits.series.models`.
 
 Every series orbit carries an a-posteriori error figure of its own, its predicted closure error
 (the defect of the series orbit in the full equations of motion, see
-:meth:`orbits.series.planar.L4Model.defect`); it decides whether the orbit is returned, returned with
-a warning, or refused.  The radius-of-convergence estimate is reported beside it, for
+:meth:`orbits.series.models.SeriesModel.defect`); it decides whether the orbit is returned,
+returned with a warning, or refused.  The radius-of-convergence estimate is reported beside it, for
 information: as a verdict it refused good orbits and let useless ones through.
 """
 
@@ -17,7 +17,8 @@ from ..plumbing.checks import check_finite, check_integer, check_positive
 from ..plumbing.errors import InputError, NumericalFailure
 from ..plumbing.results import Result
 
-#: Predicted closure error (see :meth:`L4Model.defect`) above which an orbit carries a warning.
+#: Predicted closure error (see :meth:`orbits.series.models.SeriesModel.defect`) above which an
+#: orbit carries a warning.
 #: Calibration (``python benchmarks/bench_series.py --calibrate``: mu in {0.0121505856, 0.001},
 #: both families, orders 3..25, eps from 0.25 to 3 estimated radii, 256 cases, true closure
 #: from ``orbits.propagate(..., rtol=1e-13, atol=1e-13)``): log10(true / predicted) lies in
@@ -65,7 +66,8 @@ class SeriesOrbit(Result):
     warnings : tuple of str
     defect : float
         A-posteriori error figure: the predicted closure error |X(T) - X0| / |X0 - X_L4| of
-        the orbit, from its defect in the full CR3BP equations (see :meth:`L4Model.defect`).
+        the orbit, from its defect in the full CR3BP equations (see
+        :meth:`orbits.series.models.SeriesModel.defect`).
         Warned about above 1e-4; no orbit is returned above 1 (calibration in
         :data:`DEFECT_WARNING`).
     """
@@ -94,25 +96,6 @@ class SeriesOrbit(Result):
 MAX_SAMPLES = 1_000_000
 
 
-class SeriesModel:
-    """Methods shared by the built series models (:class:`orbits.series.planar.L4Model`,
-    :class:`orbits.series.vertical.VerticalModel`): they need ``series``, ``family``, ``defect``,
-    ``warnings``, ``order`` and ``radius_of_convergence``."""
-
-    def check_amplitude(self, amplitude):
-        """Validate eps; return (eps, warnings, defect) or raise where the orbit is useless
-        (see :func:`amplitude_verdict`)."""
-        return amplitude_verdict(self, amplitude, self.family)
-
-    def frequency(self, amplitude):
-        """Angular frequency w(eps) (synodic units), truncated at eps^(order - 1)."""
-        return self.series.frequency(self.check_amplitude(amplitude)[0])
-
-    def period(self, amplitude):
-        """Period 2 pi / w(eps) (synodic time units)."""
-        return 2.0 * math.pi / self.frequency(amplitude)
-
-
 def check_samples(samples):
     """The number of samples of an orbit, an integer in [0, :data:`MAX_SAMPLES`] (memory)."""
     return check_integer("samples", samples, low=0, high=MAX_SAMPLES)
@@ -130,7 +113,9 @@ def check_order(order):
 
 def build_warnings(series, radius, warnings, name, advice=""):
     """The warnings of a built model: those of its relations (``warnings``) and the
-    sine-secular residual judged at :data:`SINE_CHECK_FRACTION` of the estimated radius.
+    sine-secular residual judged at :data:`SINE_CHECK_FRACTION` of the estimated radius, or at
+    eps = 1 if that is smaller (the primaries are at distance 1 from L4: the force expansion,
+    and so every series, is meant for amplitudes below it).
 
     Raises NumericalFailure when the radius estimate is zero (coefficients growing without
     bound).  ``advice`` ends the residual's warning (what would be more accurate).
@@ -139,12 +124,14 @@ def build_warnings(series, radius, warnings, name, advice=""):
         raise NumericalFailure(f"the {name} series has a zero radius of convergence (its "
                                "coefficients grow without bound)")
     warnings = list(warnings)
-    at = SINE_CHECK_FRACTION * radius if math.isfinite(radius) else 1.0
+    at = min(SINE_CHECK_FRACTION * radius, 1.0)
+    where = (f"{SINE_CHECK_FRACTION:g} of the estimated radius of convergence" if at < 1.0 else
+             "the distance of the primaries")
     sine = series.sine_defect(at)
     if sine > SINE_DEFECT_WARNING:
         warnings.append(
             f"sine-secular residual: {sine:.2e} of the amplitude at eps = {at:.3g} "
-            f"({SINE_CHECK_FRACTION:g} of the estimated radius of convergence; relative "
+            f"({where}; relative "
             f"residual per order up to {series.relative_sine_residual():.2e}): the truncated "
             f"reduced equation is not a centre to rounding there{advice}")
     return tuple(warnings)
@@ -155,7 +142,7 @@ def amplitude_verdict(model, amplitude, name):
 
     Parameters
     ----------
-    model : orbits.series.planar.L4Model or orbits.series.vertical.VerticalModel
+    model : orbits.series.models.SeriesModel
         Needs ``series``, ``defect(eps)``, ``warnings``, ``order`` and
         ``radius_of_convergence``.
     amplitude : float
@@ -201,7 +188,9 @@ def estimate_radius(norms):
     """Root-test estimate of the radius of convergence of ``sum_k norms[k] eps^k``.
 
     Fits ``log norms[k] = a - k log(rho)`` over the upper half of k >= 2 (the first terms
-    reflect the low-degree coefficients, not the singularity that limits convergence).
+    reflect the low-degree coefficients, not the singularity that limits convergence).  Norms
+    that decay give an estimate above 1 (the vertical family's, limited by the primaries at
+    distance 1, comes out at 1.07-1.14 at orders 25-35); inf only when no norm is positive.
     """
     ks = np.arange(len(norms))
     keep = (ks >= 2) & (norms > 0.0)
@@ -214,7 +203,7 @@ def estimate_radius(norms):
     if upper.sum() < 2:
         upper[-2:] = True
     slope = np.polyfit(ks[upper], vals[upper], 1)[0]
-    return float(np.exp(-slope)) if slope > 0.0 else math.inf
+    return float(np.exp(-slope))
 
 
 def equation_defect(states, rates, period, mass_ratio):
@@ -223,7 +212,8 @@ def equation_defect(states, rates, period, mass_ratio):
     An approximate orbit X(t), exactly periodic with period T, misses the CR3BP equations by
     ``r(t) = dX/dt - f(X)``; the true flow from X(0) then closes with error
     ``e(T) = -int_0^T Phi(T, t) r(t) dt``, so the figure (in the units of the relative closure
-    error ``|X(T) - X0| / |X0 - X_L4|``, the definition of :meth:`orbits.series.planar.L4Model.defect`)
+    error ``|X(T) - X0| / |X0 - X_L4|``, the definition of
+    :meth:`orbits.series.models.SeriesModel.defect`)
     is::
 
         T * rms_k |r(t_k)| / |X(t_0) - X_L4|

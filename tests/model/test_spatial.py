@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from orbits.model import cr3bp, spatial
 from orbits.series import expansion, spatial_expansion, verdict
-from orbits.periodic import symmetric as spatial_correction
+from orbits.periodic import correct_orbit
 from orbits.plumbing.errors import InputError
 from reference import EARTH_MOON
 from reference import cr3bp as reference
@@ -140,8 +140,8 @@ def test_symmetric_correction_from_the_linear_mode(mass_ratio):
     mu = mass_ratio
     amp = 0.05
     guess = l4(mu) + [0, 0, amp, 0, 0, 0]
-    orbit = spatial_correction.correct_symmetric(guess, 2 * math.pi, mu)
-    assert orbit.half_period_error < 1e-10
+    orbit = correct_orbit(guess, 2 * math.pi, mu, symmetry="z")
+    assert orbit.shooting == "z" and orbit.closure_error < 1e-10
     assert orbit.state[5] == pytest.approx(0, abs=1e-14)
     assert orbit.jacobi_constant == pytest.approx(spatial.jacobi_constant(guess, mu), abs=1e-13)
     sol = solve_ivp(field, (0, orbit.period), orbit.state, method="DOP853", rtol=1e-13,
@@ -159,9 +159,9 @@ def test_symmetric_correction_failure_and_bad_input():
 
     guess = l4(EARTH_MOON) + [0.01, 0, 0.1, 0, 0.02, 0]
     with pytest.raises(NumericalFailure, match="did not converge") as info:
-        spatial_correction.correct_symmetric(guess, 2 * math.pi, EARTH_MOON, max_iterations=1)
-    assert info.value.reached["error"] > 1e-10
+        correct_orbit(guess, 2 * math.pi, EARTH_MOON, max_iterations=1, symmetry="z")
+    assert info.value.reached["residual"] > 1e-10
     with pytest.raises(InputError, match="period"):
-        spatial_correction.correct_symmetric(guess, -1.0, EARTH_MOON)
+        correct_orbit(guess, -1.0, EARTH_MOON, symmetry="z")
     with pytest.raises(InputError, match="shape"):
-        spatial_correction.correct_symmetric(guess[:5], 2 * math.pi, EARTH_MOON)
+        correct_orbit(guess[:5], 2 * math.pi, EARTH_MOON, symmetry="z")

@@ -141,7 +141,7 @@ def test_help_imports_only_the_command_asked_for():
                          check=True).stdout
     loaded = eval(out.strip().splitlines()[-1])
     assert not any(m.startswith("numba") for m in loaded)
-    assert not any(m.startswith(("orbits.cli.", "orbits.series.planar", "orbits.integrate"))
+    assert not any(m.startswith(("orbits.cli.", "orbits.series.models", "orbits.integrate"))
                    for m in loaded)
 
 

@@ -21,7 +21,7 @@ from orbits.products import data, studies
 from orbits.series import symbolic
 from orbits.plumbing import files
 from orbits.plumbing.errors import InputError
-from orbits.series.planar import build_model
+from orbits.series.models import build_model
 
 from reference import EARTH_MOON, l4_expansion
 from reference import cr3bp as reference

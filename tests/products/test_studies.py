@@ -65,7 +65,7 @@ def test_errors_fall_with_order(small_sweep):
 
 
 def test_rows_describe_the_series_orbit(small_sweep):
-    from orbits.series.planar import build_model
+    from orbits.series.models import build_model
     row = small_sweep[(small_sweep["family"] == "short") & (small_sweep["order"] == 5)][0]
     orbit = build_model(EARTH_MOON, "short", 5).orbit(row["amplitude"])
     assert row["period"] == orbit.period and row["jacobi_constant"] == orbit.jacobi_constant

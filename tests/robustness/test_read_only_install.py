@@ -41,8 +41,8 @@ def _read_only_install(tmp_path, code):
 
 
 READ_ONLY_IMPORTS = textwrap.dedent("""
-    import orbits, orbits.integrate, orbits.series.planar, orbits.series.lindstedt, orbits.series.trivariate
-    import orbits.series.vertical_relations, orbits.cli.l4, orbits.cli.propagate
+    import orbits, orbits.integrate, orbits.series.models, orbits.series.lindstedt, orbits.series.trivariate
+    import orbits.series.relations, orbits.cli.l4, orbits.cli.propagate
     print(orbits.__file__)
     from orbits.cli import main
     raise SystemExit(main(["systems", "--json"]))

@@ -1,16 +1,19 @@
 """Invariant relations and the reduced equation, checked against the exact CR3BP flow."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from orbits.model import cr3bp
+from orbits.model import cr3bp, spatial
 from orbits.series import polynomials as poly
 from orbits.plumbing.errors import NumericalFailure
 from orbits.series.expansion import force_expansion
 from orbits.model.cr3bp import mode_frequencies
-from orbits.series.relations import build_relations, invariance_residual
+from orbits.series.relations import (MODES, build_relations, invariance_residual,
+                                     linear_frequencies, slave_matrix)
+from orbits.series import spatial_expansion
 from reference import EARTH_MOON
 
 
@@ -37,7 +40,7 @@ def test_invariance_on_random_points(mass_ratio, family, master):
     rng = np.random.default_rng(7)
     cases = ((3, (4e-3, 2e-3)), (5, (5e-2, 2.5e-2)))
     if master == "radial" and family == "long":
-        # these relations converge only for much smaller orbits (see orbits.series.planar)
+        # these relations converge only for much smaller orbits (see orbits.series.models)
         cases = ((3, (2e-3, 1e-3)), (5, (8e-3, 4e-3)))
     for degree, sizes in cases:
         exp = force_expansion(mass_ratio, degree, master)
@@ -88,14 +91,51 @@ def test_degree_one_is_the_linear_mode(mass_ratio, family, master):
 
 
 def test_internal_residuals_vanish_to_rounding():
+    # the conditions solved on the circle, restated in monomials (invariance_residual)
     exp = force_expansion(EARTH_MOON, 15)
     rel = build_relations(exp, "long", 15)
-    r1, r2, _ = invariance_residual(rel.f1, rel.f2, exp, 15)
+    (r1, r2), g = invariance_residual(rel)
     w = rel.frequency
     for n in range(1, 16):
         scale = sum(abs(rel.f1[n - j, j]) * w ** j for j in range(n + 1)) + 1.0
         res = sum((abs(r1[n - j, j]) + abs(r2[n - j, j])) * w ** j for j in range(n + 1))
         assert res < 1e-13 * scale
+    # and the reduced equation formed there is the engine's
+    assert np.allclose(g, rel.g, rtol=0, atol=1e-13 * np.abs(rel.g).max())
+
+
+def test_vertical_residuals_vanish_to_rounding():
+    # the same restatement for the four slaves of the vertical mode, to degree 8: the monomial
+    # forms derived from the circle carry the basis conversion's rounding, which grows about
+    # 4x per degree here (4e-14 of the forms' size at degree 8, 7e-13 at 12)
+    exp = spatial_expansion.force_expansion(EARTH_MOON, 8)
+    rel = build_relations(exp, "vertical", 8)
+    res, g = invariance_residual(rel)
+    for n in range(1, 9):
+        scale = sum(abs(rel.p[k, n - j, j]) for k in range(4) for j in range(n + 1)) + 1.0
+        assert sum(abs(res[k, n - j, j]) for k in range(4) for j in range(n + 1)) < 1e-13 * scale
+    assert np.allclose(g, rel.g, rtol=0, atol=1e-13 * np.abs(rel.g).max())
+    # a wrong slave is seen: the residual check is not empty
+    wrong = dataclasses.replace(rel, slaves=rel.slaves * (1.0 + 1e-6))
+    assert np.abs(invariance_residual(wrong)[0]).max() > 1e-8
+
+
+@pytest.mark.parametrize("family", ["long", "short", "vertical"])
+def test_slave_matrix_carries_the_other_modes(mass_ratio, family):
+    # the per-harmonic systems (i w h - M) x = -r are singular exactly at the other modes'
+    # frequencies: M's eigenvalues are +-i w_other, against the eigenvalues of the L4 Jacobian
+    # (orbits.model.spatial, synodic frame) and the vertical frequency 1
+    exp = (spatial_expansion.force_expansion(mass_ratio, 1) if family == "vertical" else
+           force_expansion(mass_ratio, 1))
+    w = linear_frequencies(exp)[family]
+    mat, _ = slave_matrix(MODES[family], exp.stiffnesses, w)
+    freqs = np.sort(np.abs(np.linalg.eigvals(spatial.l4_jacobian(mass_ratio)).imag))[::2]
+    expected = [f for f in freqs if abs(f - w) > 1e-9 * w]
+    if family != "vertical":
+        expected = [f for f in expected if abs(f - 1.0) > 1e-12]   # no vertical slave in the plane
+    got = np.sort(np.linalg.eigvals(mat).imag)
+    assert np.allclose(np.abs(np.linalg.eigvals(mat).real), 0.0, atol=1e-12)
+    assert np.allclose(got[got > 0], np.sort(expected), rtol=1e-12)
 
 
 def test_reduced_equation_keeps_odd_velocity_terms():
@@ -163,8 +203,8 @@ def test_high_degree_relations_are_invariant_under_the_exact_flow(family):
         w = rel.frequency
         theta = np.linspace(0.0, 2 * np.pi, 9)[:-1]
         u, v = size * np.cos(theta), -size * w * np.sin(theta)
-        f1 = lambda a, b: reduced.evaluate_complex(rel.f1_complex, a, b, w)  # noqa: E731
-        f2 = lambda a, b: reduced.evaluate_complex(rel.f2_complex, a, b, w)  # noqa: E731
+        f1 = lambda a, b: reduced.evaluate_complex(rel.slaves_complex[0], a, b, w)  # noqa: E731
+        f2 = lambda a, b: reduced.evaluate_complex(rel.slaves_complex[1], a, b, w)  # noqa: E731
         worst = 0.0
         for a, b in zip(u, v):
             eta, eta_dot = f1(a, b), f2(a, b)

@@ -10,7 +10,7 @@ import pytest
 from orbits.model import cr3bp
 from orbits.plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from orbits.periodic import closure_error, verify_orbit
-from orbits.series.planar import build_model
+from orbits.series.models import build_model
 from reference import EARTH_MOON
 
 FAMILIES = ["long", "short"]
@@ -123,7 +123,7 @@ def test_radial_master_agrees_with_tangential_on_the_same_orbit():
 ])
 def test_defect_bounds_the_true_closure(mu, family, order, eps):
     # the a-posteriori figure against an accurate integration of the full equations; the
-    # factor 3 is the calibration's bound (true / predicted < 2.5, orbits.series.planar.DEFECT_WARNING)
+    # factor 3 is the calibration's bound (true / predicted < 2.5, orbits.series.verdict.DEFECT_WARNING)
     # and the lower side its 95 % range
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SeriesWarning)
@@ -202,7 +202,7 @@ def test_degenerate_mass_ratio_fails_instead_of_nan(mu, family):
 
 
 def test_sine_secular_residual_is_reported_where_it_reaches_the_orbit():
-    # the radial master's relations converge ten times less far (orbits.series.planar); their order-25
+    # the radial master's relations converge ten times less far (orbits.series.models); their order-25
     # series has a large per-order sine residual at high order, but it weighs on the orbit only
     # near the radius: inside, the orbit closes; outside, it is reported (and the orbit is poor)
     model = build_model(EARTH_MOON, "long", 25, "radial")
@@ -219,7 +219,7 @@ def test_sine_secular_residual_is_reported_where_it_reaches_the_orbit():
 def test_non_centre_reduced_equation_warns_at_build(monkeypatch):
     # a reduced equation with linear damping's nonlinear cousin, u'' = -w^2 u + u^2 u', has no
     # periodic orbits; the build must say so.  Fed in place of the L4 reduced equation.
-    import orbits.series.planar as series_module
+    import orbits.series.models as series_module
     from orbits.series.lindstedt import lindstedt_series as real
 
     def pumped(coefficients, frequency, order, compose=()):
@@ -243,3 +243,55 @@ def test_bad_samples(kwargs):
 def test_bad_phase():
     with pytest.raises(InputError, match="phase"):
         build_model(EARTH_MOON, "long", 3).state(0.01, math.nan)
+
+
+def test_radius_estimate_reads_growth_and_decay():
+    # the root test on closed-form norms: c_k = 2^k has radius 1/2, c_k = 2^-k radius 2 (an
+    # estimate above 1 is kept: the vertical family's is near 1, where the primaries sit)
+    from orbits.series.verdict import estimate_radius
+
+    k = np.arange(12)
+    assert estimate_radius(2.0 ** k) == pytest.approx(0.5, rel=1e-12)
+    assert estimate_radius(0.5 ** k) == pytest.approx(2.0, rel=1e-12)
+    assert estimate_radius(np.zeros(5)) == math.inf
+
+
+def test_sine_check_is_capped_at_the_primaries():
+    # the build judges the sine-secular residual at 0.8 of the estimated radius, but never
+    # beyond eps = 1 (the force expansion converges only inside the primaries' distance)
+    from orbits.series.verdict import build_warnings
+
+    class Series:
+        asked = []
+
+        def sine_defect(self, eps):
+            self.asked.append(eps)
+            return 0.0
+
+    series = Series()
+    build_warnings(series, 0.5, (), "test")
+    build_warnings(series, 10.0, (), "test")
+    build_warnings(series, math.inf, (), "test")
+    assert series.asked == [0.4, 1.0, 1.0]
+
+
+def test_one_model_class_for_every_family():
+    # the former class names are the one class; the vertical builder is build_model's family
+    import orbits
+    from orbits.series.models import SeriesModel, build_vertical_model
+
+    assert orbits.SeriesModel is SeriesModel and not hasattr(orbits, "L4Model")
+    planar = build_model(EARTH_MOON, "short", 5)
+    spatial = build_model(EARTH_MOON, "vertical", 5)
+    assert isinstance(planar, SeriesModel) and isinstance(spatial, SeriesModel)
+    assert planar.relations.slave_names == ("eta", "eta'")
+    assert spatial.relations.slave_names == ("xi", "eta", "xi'", "eta'")
+    assert (spatial.master, len(spatial.slave_series), spatial.state(0.05).shape) == ("z", 8, (6,))
+    assert build_vertical_model(EARTH_MOON, 5).orbit(0.05).period == spatial.orbit(0.05).period
+    with pytest.raises(InputError, match="'vertical'"):
+        build_model(EARTH_MOON, "axial", 5)
+    with pytest.raises(InputError, match="3-D force expansion"):
+        from orbits.series.expansion import force_expansion
+        from orbits.series.relations import build_relations
+
+        build_relations(force_expansion(EARTH_MOON, 3), "vertical", 3)

@@ -15,11 +15,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from orbits.model import cr3bp, spatial, systems
-from orbits.series import vertical
-from orbits.series.lindstedt import lindstedt_poincare
+from orbits.series.lindstedt import lindstedt_series
+from orbits.series.models import build_vertical_model
 from orbits.plumbing.errors import InputError, NumericalFailure, SeriesWarning
-from orbits.periodic.symmetric import correct_symmetric
-from orbits.series.vertical_relations import build_vertical_relations
+from orbits.periodic import correct_orbit
+from orbits.series.relations import build_relations
 from reference import EARTH_MOON
 from reference import cr3bp as reference
 
@@ -60,14 +60,14 @@ def taylor():
 
 @pytest.mark.parametrize("mu", MASS_RATIOS, ids=IDS)
 def test_order_three_at_0_01(mu):
-    orbit = vertical.build_vertical_model(mu, 3).orbit(0.01)
+    orbit = build_vertical_model(mu, 3).orbit(0.01)
     assert closure(orbit.state, orbit.period, mu) < 1e-5
     assert orbit.defect < 1e-5
 
 
 @pytest.mark.parametrize("mu", MASS_RATIOS, ids=IDS)
 def test_order_fifteen_closure_below_1e_12_at_0_05(mu, taylor):
-    orbit = vertical.build_vertical_model(mu, 15).orbit(0.05)
+    orbit = build_vertical_model(mu, 15).orbit(0.05)
     end = taylor(orbit.state, orbit.period, mu)
     assert np.linalg.norm(end - orbit.state) / np.linalg.norm(orbit.state - l4(mu)) < 1e-12
     assert orbit.defect < 1e-13
@@ -85,28 +85,32 @@ def _sine_residual_rounding(model, trials=3):
         perturbed = dataclasses.replace(ex, **{
             name: getattr(ex, name) * (1.0 + 1e-16 * rng.standard_normal(getattr(ex, name).shape))
             for name in ("n1", "n2", "n3")})
-        g = build_vertical_relations(perturbed, model.order).g
-        change = lindstedt_poincare(g, model.order).sine_residual - series.sine_residual
+        rel = build_relations(perturbed, "vertical", model.order)
+        change = (lindstedt_series(rel.reduced.coefficients, rel.frequency, model.order)[0]
+                  .sine_residual - series.sine_residual)
         scale = max(scale, np.max(np.abs(change[keep]) / series.rhs_norms[keep]))
     return scale
 
 
 @pytest.mark.parametrize("mu", MASS_RATIOS, ids=IDS)
 def test_order_25_builds_and_closes(mu):
-    model = vertical.build_vertical_model(mu, 25)
+    model = build_vertical_model(mu, 25)
     assert model.warnings == ()
     # a centre: the sine-secular residual (4e-11 to 2.1e-9 on an AMD EPYC) is no larger than
     # what the rounding of the inputs makes of it; a reduced equation that is not a centre
     # leaves a residual far above that scale (tests/test_series.py: above 1e-3)
     assert model.series.relative_sine_residual() <= 3.0 * _sine_residual_rounding(model)
-    assert 0.5 < model.radius_of_convergence < 1.2
+    # the primaries, at distance 1 from L4, bound the force expansion's convergence: the
+    # estimate (from decaying norms, 1.13-1.14 here) sits just above 1, past which the orbits'
+    # own defect grows with the order (at eps = 1.1: 0.6 at order 9, 1.3 at order 35)
+    assert 1.0 < model.radius_of_convergence < 1.2
     orbit = model.orbit(0.2)
     assert closure(orbit.state, orbit.period, mu) < 2e-12  # DOP853's floor at rtol 1e-13
     assert orbit.defect < 1e-14
 
 
 def test_closure_and_defect_fall_with_order():
-    orbits = [vertical.build_vertical_model(EARTH_MOON, n).orbit(0.1) for n in (3, 5, 7, 9)]
+    orbits = [build_vertical_model(EARTH_MOON, n).orbit(0.1) for n in (3, 5, 7, 9)]
     closures = [closure(o.state, o.period, EARTH_MOON) for o in orbits]
     assert all(b < a / 10 for a, b in zip(closures, closures[1:]))
     defects = [o.defect for o in orbits]
@@ -118,8 +122,8 @@ def test_closure_and_defect_fall_with_order():
 @pytest.mark.parametrize("mu", MASS_RATIOS, ids=IDS)
 def test_period_against_the_corrected_orbit_at_the_same_jacobi_constant(mu):
     for order, eps, bound in ((3, 0.05, 1e-8), (11, 0.2, 1e-11)):
-        orbit = vertical.build_vertical_model(mu, order).orbit(eps)
-        true = correct_symmetric(orbit.state, orbit.period, mu, tolerance=1e-12)
+        orbit = build_vertical_model(mu, order).orbit(eps)
+        true = correct_orbit(orbit.state, orbit.period, mu, tol=1e-12, symmetry="z")
         assert true.jacobi_constant == pytest.approx(orbit.jacobi_constant, abs=1e-13)
         assert abs(orbit.period - true.period) / true.period < bound
         # the corrected orbit is a real periodic orbit with the half-period symmetry
@@ -127,7 +131,7 @@ def test_period_against_the_corrected_orbit_at_the_same_jacobi_constant(mu):
 
 
 def test_order_one_is_the_linear_vertical_mode(mass_ratio):
-    model = vertical.build_vertical_model(mass_ratio, 1)
+    model = build_vertical_model(mass_ratio, 1)
     tau = np.linspace(0, 2 * math.pi, 7)
     eps = 1e-3
     expected = l4(mass_ratio) + eps * np.column_stack(
@@ -140,7 +144,7 @@ def test_linear_limit_of_the_period(mass_ratio):
     from orbits.series.symbolic_vertical import third_order_numeric
 
     w2 = third_order_numeric(mass_ratio, digits=20)["frequency2"]
-    model = vertical.build_vertical_model(mass_ratio, 9)
+    model = build_vertical_model(mass_ratio, 9)
     for eps in (1e-2, 1e-3):
         # T = 2 pi / (1 + w2 eps^2 + O(eps^4))
         expected = -2 * math.pi * w2 * eps ** 2
@@ -152,7 +156,7 @@ def test_third_order_against_the_sympy_closed_form(mass_ratio):
     from orbits.series.symbolic_vertical import third_order_numeric
 
     ref = third_order_numeric(mass_ratio)
-    model = vertical.build_vertical_model(mass_ratio, 3)
+    model = build_vertical_model(mass_ratio, 3)
     rel = model.relations
     for k in range(4):
         for (i, j), value in ref["P"][k].items():
@@ -174,7 +178,7 @@ def test_symbolic_sine_secular_term_cancels_by_the_potential():
 
 
 def test_z_reflection_symmetry(mass_ratio):
-    model = vertical.build_vertical_model(mass_ratio, 11)
+    model = build_vertical_model(mass_ratio, 11)
     rel = model.relations
     i, j = np.indices(rel.g.shape)
     assert not rel.p[:, (i + j) % 2 == 1].any()  # relations even
@@ -190,7 +194,7 @@ def test_relations_are_invariant_under_the_full_flow():
     mu = EARTH_MOON
     errors = []
     for order in (4, 8):
-        model = vertical.build_vertical_model(mu, order)
+        model = build_vertical_model(mu, order)
         start = model.state(0.05, 0.3)
         sol = solve_ivp(field, (0, 2.0), start, method="DOP853", rtol=1e-13, atol=1e-13,
                         args=(mu,))
@@ -206,20 +210,21 @@ def test_relations_are_invariant_under_the_full_flow():
 
 def test_refusals():
     with pytest.raises(InputError, match="Routh"):
-        vertical.build_vertical_model(cr3bp.ROUTH_MASS_RATIO, 5)
+        build_vertical_model(cr3bp.ROUTH_MASS_RATIO, 5)
     with pytest.raises(InputError, match="Routh"):
-        vertical.build_vertical_model(0.1, 5)
+        build_vertical_model(0.1, 5)
     with pytest.raises(InputError, match="order"):
-        vertical.build_vertical_model(EARTH_MOON, 0)
-    model = vertical.build_vertical_model(EARTH_MOON, 15)
+        build_vertical_model(EARTH_MOON, 0)
+    model = build_vertical_model(EARTH_MOON, 15)
     radius = model.radius_of_convergence
     # far past the series' reach the orbit misses the equations of motion: refused
     with pytest.raises(NumericalFailure, match="predicted closure error"):
         model.orbit(1.5 * radius)
-    # just past it the orbit is poor, and says so; the prediction is the size of the measured
-    # closure (independently integrated: the reference field in scipy)
+    # at eps = 1, the distance of the primaries that bounds the force expansion's convergence,
+    # the orbit is poor, and says so; the prediction is the size of the measured closure
+    # (independently integrated: the reference field in scipy)
     with pytest.warns(SeriesWarning, match="predicted closure error"):
-        orbit = model.orbit(1.05 * radius)
+        orbit = model.orbit(1.0)
     assert any("predicted closure error" in w for w in orbit.warnings)
     assert 1e-4 < orbit.defect < 1.0
     final = reference.flow(orbit.state, orbit.period, EARTH_MOON)
@@ -232,20 +237,20 @@ def test_refusals():
 
 def test_small_divisor_warning_and_resonance_failure():
     # m = 0 meets w_long, which vanishes with mu: w_long ~ sqrt(27 mu / 4)
-    model = vertical.build_vertical_model(1e-7, 4)
+    model = build_vertical_model(1e-7, 4)
     assert model.relations.small_divisor == pytest.approx(math.sqrt(27e-7 / 4), rel=1e-5)
     assert model.relations.small_divisor_harmonic == 0
     assert any("resonance" in w for w in model.warnings)
     with pytest.raises(NumericalFailure, match="resonance"):
-        vertical.build_vertical_model(1e-20, 4)
-    em = vertical.build_vertical_model(EARTH_MOON, 8)
+        build_vertical_model(1e-20, 4)
+    em = build_vertical_model(EARTH_MOON, 8)
     disc = math.sqrt(1 - 27 * EARTH_MOON * (1 - EARTH_MOON))
     assert em.relations.small_divisor == pytest.approx(math.sqrt((1 - disc) / 2), rel=1e-12)
     assert em.warnings == ()
 
 
 def test_orbit_result_interface():
-    model = vertical.build_vertical_model(EARTH_MOON, 7)
+    model = build_vertical_model(EARTH_MOON, 7)
     assert (model.family, model.order, model.mass_ratio) == ("vertical", 7, EARTH_MOON)
     orbit = model.orbit(0.05, samples=16)
     assert orbit.trajectory.shape == (16, 6) and orbit.phases.shape == (16,)
@@ -260,6 +265,6 @@ def test_orbit_result_interface():
 
 
 def test_order_one_meets_no_divisor():
-    rel = vertical.build_vertical_model(EARTH_MOON, 1).relations
+    rel = build_vertical_model(EARTH_MOON, 1).relations
     assert (rel.small_divisor, rel.small_divisor_harmonic) == (math.inf, -1)
     assert not rel.p.any()
