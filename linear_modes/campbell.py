@@ -57,8 +57,8 @@ class CampbellDiagram(Result):
     speeds: np.ndarray
     forward: np.ndarray
     backward: np.ndarray
-    orders: tuple
-    critical_speeds: tuple
+    orders: tuple[float, ...]
+    critical_speeds: tuple[CriticalSpeed, ...]
 
     def plot(self, ax=None):
         """Draw the diagram on ``ax`` (a new Agg figure when None) and return the Axes.

@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 from orbits.plumbing.checks import check_finite, check_integer, check_positive
 from orbits.plumbing.errors import InputError, NumericalFailure
-from orbits.plumbing.results import Result
+from orbits.plumbing.results import Result, array_field
 
 
 @dataclass(frozen=True)
@@ -56,7 +56,7 @@ class Modes(Result):
     """
 
     frequencies: np.ndarray
-    shapes: np.ndarray
+    shapes: np.ndarray = array_field(None, ndim=2)
     master: int
     method: str
 

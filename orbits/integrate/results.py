@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..plumbing.results import Result
+from ..plumbing.results import Result, array_field
 from .limits import DEFAULT_ATOL, DEFAULT_RTOL, STATUS_MESSAGES, SUCCESS
 
 @dataclass(frozen=True)
@@ -88,9 +88,9 @@ class BatchPropagation(Result):
     final_times : ndarray (n,)
         Times reached (the durations when successful).  Not to be confused with
         :attr:`Propagation.times`, the requested sample times of a single run.
-    steps, rejected, evaluations : ndarray (n,) int
+    steps, rejected, evaluations : ndarray (n,) int64
         Step and evaluation counts per state.
-    status : ndarray (n,) int
+    status : ndarray (n,) int64
         0 (:data:`SUCCESS`) or a failure code, see :data:`STATUS_MESSAGES`.
     stms : ndarray (n, 4, 4) or (n, 6, 6) or None
         State transition matrices (with ``stm=True`` only).
@@ -102,10 +102,10 @@ class BatchPropagation(Result):
 
     states: np.ndarray
     final_times: np.ndarray
-    steps: np.ndarray
-    rejected: np.ndarray
-    evaluations: np.ndarray
-    status: np.ndarray
+    steps: np.ndarray = array_field(np.int64)
+    rejected: np.ndarray = array_field(np.int64)
+    evaluations: np.ndarray = array_field(np.int64)
+    status: np.ndarray = array_field(np.int64)
     stms: np.ndarray | None = None
     error_estimates: np.ndarray | None = None
     rtol: float = DEFAULT_RTOL

@@ -53,6 +53,7 @@ import numpy as np
 from .cr3bp import ROUTH_MASS_RATIO, check_mass_ratio
 from ..plumbing.checks import check_finite
 from ..plumbing.errors import InputError
+from ..plumbing.results import Result
 
 #: IAU 2012 Resolution B2 astronomical unit, exact (km).
 AU_KM = 149597870.7
@@ -270,7 +271,7 @@ def check_l4_system(system):
 
 
 @dataclass(frozen=True)
-class ClosestApproach:
+class ClosestApproach(Result):
     """Minimum distances to the primaries along a trajectory (see :func:`closest_approach`).
 
     Attributes
@@ -306,10 +307,6 @@ class ClosestApproach:
             return None
         return (self.distance_primary <= self.radius_primary,
                 self.distance_secondary <= self.radius_secondary)
-
-    def to_dict(self):
-        """JSON-safe dict of the fields."""
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
 _GRID = np.linspace(0.0, 1.0, 17)

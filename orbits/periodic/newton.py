@@ -22,8 +22,9 @@ import math
 import numpy as np
 
 from ..integrate.flow import flow
-from ..plumbing.errors import NumericalFailure
-from ..plumbing.results import Result, jsonable
+from ..model.problem import CR3BP
+from ..plumbing.errors import InputError, NumericalFailure
+from ..plumbing.results import Result, array_field, jsonable
 from .conditions import COLLAPSE_FRACTION, EQUILIBRIUM_DISTANCE, MAX_NOISE_THRESHOLD, closure_noise
 from .shooting import onto_fixed_set, shoot, shooting_time
 from .spatial_stability import spatial_stability
@@ -63,8 +64,9 @@ class PeriodicOrbit(Result):
         Gauss-Newton updates applied to the guess.
     monodromy : ndarray (n, n)
         State transition matrix over one period from ``state``.
-    monodromy_eigenvalues : ndarray (n,) complex
-        Eigenvalues of ``monodromy``, ordered by distance from 1 (the trivial pair first).
+    monodromy_eigenvalues : ndarray (n,)
+        Eigenvalues of ``monodromy``, ordered by distance from 1 (the trivial pair first):
+        complex, or real when every computed eigenvalue is real (numpy's ``eigvals``).
     model : CR3BP
         The problem the orbit belongs to (:mod:`orbits.model.problem`).
     shooting : {'full', 'z', 'xz-plane', 'x-axis'}
@@ -90,10 +92,10 @@ class PeriodicOrbit(Result):
     closure_error: float
     iterations: int
     monodromy: np.ndarray
-    monodromy_eigenvalues: np.ndarray
+    monodromy_eigenvalues: np.ndarray = array_field(None, ndim=1)
     model: object = field(repr=False)
     shooting: str = "full"
-    residuals: tuple = ()
+    residuals: tuple[float, ...] = ()
     closure_noise: float = math.nan
     threshold: float = math.nan
     smallest_singular_value: float = math.nan
@@ -119,6 +121,22 @@ class PeriodicOrbit(Result):
     def to_dict(self):
         """The fields as JSON-safe data, with the model's parameters (e.g. ``mass_ratio``)."""
         return {**super().to_dict(), **jsonable(self.model.parameters)}
+
+    @classmethod
+    def from_dict(cls, data):
+        """The orbit rebuilt from :meth:`to_dict` output, with the model
+        ``CR3BP(mass_ratio, len(state) // 2)``.
+
+        Raises
+        ------
+        InputError
+            If ``data`` has no ``mass_ratio`` (an orbit of another model, e.g. one passed to
+            :func:`newton` directly, cannot be rebuilt from its parameters alone).
+        """
+        if "mass_ratio" not in data:
+            raise InputError("PeriodicOrbit.from_dict needs the mass_ratio of the CR3BP model")
+        model = CR3BP(float(data["mass_ratio"]), len(data["state"]) // 2)
+        return cls(model=model, **cls.fields_from_dict(data))
 
 
 def sorted_eigenvalues(monodromy):

@@ -48,7 +48,7 @@ import numpy as np
 
 from ..plumbing import checks
 from ..plumbing.errors import InputError
-from ..plumbing.results import Result
+from ..plumbing.results import Result, array_field
 
 #: Out-of-plane components of a 6-state.
 OUT_OF_PLANE = (2, 5)
@@ -91,7 +91,7 @@ class SpatialStability(Result):
     indices: np.ndarray
     complex_quadruplet: bool
     imaginary: float
-    multipliers: np.ndarray
+    multipliers: np.ndarray = array_field(complex)
     out_of_plane_content: np.ndarray
     in_plane_index: float
     out_of_plane_index: float

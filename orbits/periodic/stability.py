@@ -8,7 +8,7 @@ import numpy as np
 
 from ..plumbing import checks
 from ..plumbing.errors import InputError
-from ..plumbing.results import Result
+from ..plumbing.results import Result, array_field
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,7 @@ class Stability(Result):
     index: float
     rotation_number: float
     on_unit_circle: bool
-    multipliers: np.ndarray
+    multipliers: np.ndarray = array_field(complex)
 
 
 def stability(monodromy):

@@ -98,9 +98,9 @@ class Verification(Result):
     """
 
     closure_error: float
-    period_error: float = None
-    state_error: float = None
-    true_orbit: PeriodicOrbit = None
+    period_error: float | None = None
+    state_error: float | None = None
+    true_orbit: PeriodicOrbit | None = None
 
 
 def verify_orbit(state, period, mass_ratio, correct=False, rtol=VERIFY_RTOL, atol=VERIFY_ATOL):

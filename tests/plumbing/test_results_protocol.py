@@ -1,0 +1,241 @@
+"""The result protocol: every public result of the integrators, the corrector, stability,
+verification, symmetries, systems and linear_modes survives ``to_dict`` -> strict JSON ->
+``from_dict`` unchanged (arrays bit for bit, NaN as NaN), carries ``warnings``, and draws with
+``plot(ax=None)`` where it draws at all.  Each instance is made by the package itself."""
+
+import dataclasses
+import importlib
+import inspect
+import json
+import math
+
+import numpy as np
+import pytest
+
+import orbits
+from orbits.plumbing import results
+from orbits.plumbing.results import Result, array_field, result_differences
+
+from linear_modes import campbell, discrete, rotors, sandwich, timoshenko
+
+# by module path: orbits.periodic re-exports functions under these names
+stability = importlib.import_module("orbits.periodic.stability")
+spatial_stability = importlib.import_module("orbits.periodic.spatial_stability")
+symmetric = importlib.import_module("orbits.periodic.symmetric")
+
+MU = 0.012150585609624
+ROTOR = dict(mass=10.0, jt=0.1, jp=0.2, d11=1e6, d12=1e4, d22=1e4)
+#: The modules whose public results this file covers.
+MODULES = ("orbits.integrate.results", "orbits.periodic.newton", "orbits.periodic.stability",
+           "orbits.periodic.spatial_stability", "orbits.periodic.verification",
+           "orbits.periodic.symmetric", "orbits.model.systems", "linear_modes.timoshenko",
+           "linear_modes.sandwich", "linear_modes.discrete", "linear_modes.rotors",
+           "linear_modes.campbell")
+
+
+def round_trip(result):
+    """``from_dict`` of the strict-JSON text of ``to_dict``."""
+    text = json.dumps(result.to_dict(), allow_nan=False)
+    return type(result).from_dict(json.loads(text))
+
+
+@pytest.fixture(scope="module")
+def planar_orbit():
+    guess = orbits.build_model(MU, "long", 5).orbit(0.01)
+    return orbits.correct_orbit(guess.state, guess.period, MU)
+
+
+@pytest.fixture(scope="module")
+def spatial_orbit(planar_orbit):
+    """The planar orbit corrected as a 6-state (z = vz = 0): a 6x6 monodromy."""
+    x, y, vx, vy = planar_orbit.state
+    return orbits.correct_orbit([x, y, 0.0, vx, vy, 0.0], planar_orbit.period, MU)
+
+
+def _quadruplet_monodromy():
+    """A 6x6 matrix with multipliers 1, 1 and a complex quadruplet r e^(+-i t), e^(+-i t) / r,
+    coupled in and out of the plane (a similarity by a fixed orthogonal matrix)."""
+    def rot(angle, scale):
+        c, s = math.cos(angle), math.sin(angle)
+        return scale * np.array([[c, -s], [s, c]])
+
+    block = np.zeros((6, 6))
+    block[:2, :2] = np.eye(2)
+    block[2:4, 2:4], block[4:, 4:] = rot(0.7, 1.3), rot(0.7, 1 / 1.3)
+    q = np.linalg.qr(np.arange(36.0).reshape(6, 6) ** 1.5 % 7.0 + np.eye(6))[0]
+    return q @ block @ q.T
+
+
+@pytest.fixture(scope="module")
+def instances(planar_orbit, spatial_orbit):
+    """name -> a result made by the package (small, fast calls)."""
+    orbit = planar_orbit
+    times = np.linspace(0.0, orbit.period, 5)
+    prop = orbits.propagate(orbit.state, orbit.period, MU, times=times)
+    mass, stiffness = discrete.two_dof_matrices(1.0, 2.0, 3.0, 4.0)
+    gyroscopic = np.array([[0.0, -0.4], [0.4, 0.0]])
+    return {
+        "Propagation": prop,
+        "Propagation (stm, samples)": orbits.propagate_stm(orbit.state, 1.0, MU, times=[0.5, 1.0]),
+        "Propagation (DOP853)": orbits.propagate(orbit.state, -1.0, MU, method="DOP853"),
+        "BatchPropagation": orbits.propagate_batch(np.array([orbit.state, prop.trajectory[2]]),
+                                                   [1.0, 2.0], MU, stm=True),
+        "BatchPropagation (DOP853)": orbits.propagate_batch([orbit.state], 1.0, MU,
+                                                            method="DOP853", rtol=1e-12,
+                                                            atol=1e-12),
+        "Crossings": orbits.propagate_to_event(orbit.state, MU, "vy", 0.0, count=2, stm=True),
+        "Crossings (no stm)": orbits.propagate_to_event(orbit.state, MU, "y", orbit.state[1]),
+        "PeriodicOrbit": orbit,
+        "PeriodicOrbit (spatial)": spatial_orbit,
+        "Stability": orbit.stability,
+        "Stability (unstable: NaN rotation number)": stability.stability(
+            np.diag([1.0, 1.0, 3.0, 1.0 / 3.0])),
+        "SpatialStability": spatial_orbit.stability,
+        "SpatialStability (quadruplet: NaN content)": spatial_stability.spatial_stability(
+            _quadruplet_monodromy()),
+        "Verification": orbits.verify_orbit(orbit.state, orbit.period, MU),
+        "Verification (corrected)": orbits.verify_orbit(orbit.state * (1 + 1e-7), orbit.period,
+                                                        MU, correct=True),
+        "OrbitMatch": symmetric.image_distance(spatial_orbit.state, spatial_orbit.period, MU,
+                                               "xz-plane"),
+        "ClosestApproach": orbits.closest_approach(prop.trajectory, system="earth-moon",
+                                                   times=times),
+        "ClosestApproach (no system, no times)": orbits.closest_approach(prop.trajectory, MU),
+        "TimoshenkoFrequencies": timoshenko.substitution(0.1, 3),
+        "TimoshenkoFrequencies (exact)": timoshenko.exact(0.1, 3),
+        "SandwichBeam": sandwich.SandwichBeam(),
+        "SandwichFrequencies": sandwich.substitution(3),
+        "TwoDofModes": discrete.two_dof(1.0, 2.0, 3.0, 4.0),
+        "Modes": discrete.eigen_modes(mass, stiffness),
+        "Modes (gyroscopic: complex shapes)": discrete.gyroscopic_eigen_modes(
+            mass, gyroscopic, stiffness),
+        "Whirl": rotors.rotor(100.0, **ROTOR),
+        "CriticalSpeed": campbell.critical_speeds(**ROTOR)[0],
+        "CampbellDiagram": campbell.campbell(np.linspace(0.0, 3000.0, 4), **ROTOR,
+                                             orders=(1.0, 2.0)),
+    }
+
+
+CASES = ["Propagation", "Propagation (stm, samples)", "Propagation (DOP853)", "BatchPropagation",
+         "BatchPropagation (DOP853)", "Crossings", "Crossings (no stm)", "PeriodicOrbit",
+         "PeriodicOrbit (spatial)", "Stability", "Stability (unstable: NaN rotation number)",
+         "SpatialStability", "SpatialStability (quadruplet: NaN content)", "Verification",
+         "Verification (corrected)", "OrbitMatch", "ClosestApproach",
+         "ClosestApproach (no system, no times)", "TimoshenkoFrequencies",
+         "TimoshenkoFrequencies (exact)", "SandwichBeam", "SandwichFrequencies", "TwoDofModes",
+         "Modes", "Modes (gyroscopic: complex shapes)", "Whirl", "CriticalSpeed",
+         "CampbellDiagram"]
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_json_round_trip_gives_an_equal_result(instances, name):
+    result = instances[name]
+    rebuilt = round_trip(result)
+    assert type(rebuilt) is type(result)
+    assert result_differences(result, rebuilt) == []
+    assert json.dumps(rebuilt.to_dict(), allow_nan=False) == json.dumps(result.to_dict(),
+                                                                        allow_nan=False)
+
+
+def test_the_cases_exercise_what_json_loses(instances):
+    """NaN, None, complex and integer arrays and nested results all occur above."""
+    assert math.isnan(instances["Stability (unstable: NaN rotation number)"].rotation_number)
+    assert np.isnan(instances["SpatialStability (quadruplet: NaN content)"]
+                    .out_of_plane_content).all()
+    assert instances["Verification"].true_orbit is None
+    assert isinstance(instances["Verification (corrected)"].true_orbit, orbits.PeriodicOrbit)
+    assert instances["Propagation (DOP853)"].error_estimate is None
+    assert instances["BatchPropagation"].steps.dtype == np.int64
+    assert instances["Modes (gyroscopic: complex shapes)"].shapes.dtype.kind == "c"
+    assert instances["Modes"].shapes.dtype.kind == "f"
+    assert instances["PeriodicOrbit"].monodromy_eigenvalues.dtype.kind == "c"
+    assert instances["TimoshenkoFrequencies (exact)"].rejected.shape == (0,)
+
+
+def _public_results():
+    found = set()
+    for module in map(importlib.import_module, MODULES):
+        for name, obj in vars(module).items():
+            if (isinstance(obj, type) and issubclass(obj, Result) and obj.__module__ ==
+                    module.__name__ and not name.startswith("_")):
+                found.add(obj)
+    return found
+
+
+def test_every_public_result_of_these_modules_is_round_tripped(instances):
+    covered = {type(instances[name]) for name in CASES}
+    assert _public_results() - covered == set()
+
+
+def test_every_result_has_warnings_outside_its_json(instances):
+    for name in CASES:
+        result = instances[name]
+        assert result.warnings == () and isinstance(result.warnings, tuple), name
+        # none of these results has a source of warnings: not a field, not in to_dict
+        assert "warnings" not in result.to_dict(), name
+
+
+def test_plots_share_one_signature(instances):
+    drawable = [cls for cls in _public_results() if hasattr(cls, "plot")]
+    assert drawable == [campbell.CampbellDiagram]
+    for cls in drawable:
+        params = list(inspect.signature(cls.plot).parameters.values())
+        assert [p.name for p in params] == ["self", "ax"] and params[1].default is None
+    pytest.importorskip("matplotlib")
+    ax = instances["CampbellDiagram"].plot()
+    assert ax.figure is not None and len(ax.lines) > 0
+
+
+# The comparison itself: each of these differences must be seen.
+
+def test_result_differences_sees_dtype_bits_nan_and_kind():
+    a = np.array([1.0, np.nan, 0.0])
+    assert result_differences(a, a.copy()) == []
+    assert result_differences(a, np.array([1.0, np.nan, -0.0])) == ["value"]
+    assert result_differences(a, a.astype(complex)) == ["value"]
+    assert result_differences(a, np.array([1.0, 2.0, 0.0])) == ["value"]
+    assert result_differences(a, a[None]) == ["value"]
+    assert result_differences(math.nan, float("nan")) == []
+    assert result_differences(np.float64(2.0), 2.0) == []
+    assert result_differences(2, 2.0) == ["value"]
+    assert result_differences(None, math.nan) == ["value"]
+    assert result_differences((1.0,), [1.0]) == ["value"]
+    complex_nan = np.array([complex(np.nan, 1.0)])
+    assert result_differences(complex_nan, complex_nan.copy()) == []
+
+
+def test_a_wrong_kind_breaks_the_round_trip(instances):
+    """Rebuilding Stability with its complex multipliers declared a float array (the default)
+    or a float rotation number declared ``float | None`` is caught."""
+    st = instances["Stability (unstable: NaN rotation number)"]
+
+    @dataclasses.dataclass(frozen=True)
+    class FloatMultipliers(Result):
+        index: float
+        rotation_number: float
+        on_unit_circle: bool
+        multipliers: np.ndarray
+
+    @dataclasses.dataclass(frozen=True)
+    class OptionalRotation(Result):
+        index: float
+        rotation_number: float | None
+        on_unit_circle: bool
+        multipliers: np.ndarray = array_field(complex)
+
+    data = json.loads(json.dumps(st.to_dict(), allow_nan=False))
+    wrong = FloatMultipliers.from_dict(data)
+    assert wrong.multipliers.shape == (2, 2)
+    assert result_differences(st, stability.Stability(**vars(wrong))) == ["multipliers"]
+    wrong = OptionalRotation.from_dict(data)
+    assert result_differences(st, stability.Stability(**vars(wrong))) == ["rotation_number"]
+
+
+def test_from_dict_names_missing_fields_and_ignores_derived_keys():
+    with pytest.raises(orbits.InputError, match="lacks multipliers"):
+        stability.Stability.from_dict({"index": 0.5, "rotation_number": 0.1,
+                                       "on_unit_circle": True})
+    with pytest.raises(orbits.InputError, match="mass_ratio"):
+        orbits.PeriodicOrbit.from_dict({"state": [0.0] * 4})
+    beam = sandwich.SandwichBeam.from_dict({**sandwich.SandwichBeam().to_dict(), "extra": 1})
+    assert results.results_equal(beam, sandwich.SandwichBeam())
