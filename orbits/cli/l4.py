@@ -117,6 +117,23 @@ def _sampled(args, orbit, mu, un, frame, system, payload):
     return approach, text
 
 
+def _closure_warning(closure, orbit, mu, args):
+    """The warning for a closure above CLOSURE_WARNING: the series' fault, or the
+    integration's when --rtol/--atol are looser than the verification's and the closure
+    measured at the verification's tolerances is far smaller."""
+    from ..periodic import closure_error
+
+    if args.rtol > VERIFY_RTOL or args.atol > VERIFY_ATOL:
+        tight = closure_error(orbit.state, orbit.period, mu)
+        if tight < 0.1 * closure:
+            return (f"closure error {closure:.2e} > {CLOSURE_WARNING:g} is the integration's "
+                    f"at --rtol {args.rtol:g} --atol {args.atol:g}: at rtol {VERIFY_RTOL:g}, "
+                    f"atol {VERIFY_ATOL:g} the series orbit closes to {tight:.2e}; tighten "
+                    "--rtol and --atol")
+    return (f"closure error {closure:.2e} > {CLOSURE_WARNING:g}: the series orbit is far from "
+            "periodic; lower the amplitude or raise the order")
+
+
 def run(args):
     from ..periodic import verify_orbit
     from ..plumbing.files import atomic_write_group
@@ -138,9 +155,7 @@ def run(args):
                          rtol=args.rtol, atol=args.atol)
     warnings = list(orbit.warnings)
     if check.closure_error > CLOSURE_WARNING:
-        warnings.append(f"closure error {check.closure_error:.2e} > {CLOSURE_WARNING:g}: the "
-                        "series orbit is far from periodic; lower the amplitude or raise "
-                        "the order")
+        warnings.append(_closure_warning(check.closure_error, orbit, mu, args))
     rel = model.relations
     paper = None if vertical else rel.paper_coefficients()
     payload = {

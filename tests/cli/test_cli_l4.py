@@ -164,3 +164,18 @@ def test_master_is_refused_for_the_vertical_family(capsys):
         status = exc.code
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and "--master" in err
+
+
+def test_a_closure_limited_by_loose_tolerances_blames_the_integration(capsys):
+    # at rtol = atol = 1e-4 the Earth-Moon order-9 orbit at eps 0.02 closes to ~4e-4, while at
+    # the verification's tolerances it closes to ~2e-13: the warning names the tolerances
+    assert cli.main(["l4", "--amplitude", "0.02", "--rtol", "1e-4", "--atol", "1e-4",
+                     "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["closure_error"] > 1e-4
+    (warning,) = [w for w in out["warnings"] if "closure error" in w]
+    assert "the integration's" in warning and "lower the amplitude" not in warning
+    # with the default tolerances the same orbit closes and no closure warning is given
+    assert cli.main(["l4", "--amplitude", "0.02", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["closure_error"] < 1e-10 and not any("closure error" in w for w in out["warnings"])
