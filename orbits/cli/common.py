@@ -196,7 +196,8 @@ class Frame:
             return np.asarray(states, float)
         from ..model import frames
 
-        return frames.synodic_to_inertial(states, times, self.epoch_angle, origin, mass_ratio)
+        return frames.synodic_to_inertial(states, times, self.epoch_angle, origin,
+                                          None if origin == "barycentre" else mass_ratio)
 
     def stm(self, stm, time, time0=0.0):
         """A synodic STM Phi(time, time0) in this frame (the same for every origin)."""

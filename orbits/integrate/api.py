@@ -218,6 +218,8 @@ def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAUL
     max_steps, min_radius = _check_limits(max_steps, min_radius)
     workers = _usable_cores() if workers is None else checks.check_integer("workers", workers,
                                                                           low=1)
+    stm = checks.check_flag("stm", stm)
+    raise_on_failure = checks.check_flag("raise_on_failure", raise_on_failure)
     width = n + n * n if stm else n
     y0s = np.empty((n_rows, width))
     y0s[:, :n] = arr
@@ -311,6 +313,7 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
     count = checks.check_integer("count", count, low=1)
     rtol, atol, _ = _check_tolerances(rtol, atol, "taylor")
     max_steps, min_radius = _check_limits(max_steps, min_radius)
+    stm = checks.check_flag("stm", stm)
     y0 = _with_identity(x0) if stm else x0
     width = y0.shape[0]
     y_out = np.empty(width)

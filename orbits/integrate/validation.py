@@ -39,12 +39,10 @@ def _check_mu(mass_ratio):
 def _state_array(state, name="state"):
     """A finite planar (4) or spatial (6) state as a float array (fast path for the common
     call: this wrapper's overhead is a visible part of a short propagation)."""
-    try:
-        arr = np.asarray(state, dtype=float)
-    except (TypeError, ValueError, OverflowError):  # OverflowError: an int past the doubles
-        arr = None
+    arr = state if type(state) is np.ndarray and state.dtype == np.float64 else None
     if arr is None or arr.ndim != 1 or arr.shape[0] not in (4, 6) or \
             not all(map(math.isfinite, arr.tolist())):
+        # booleans, strings and complex numbers refused; anything else converted
         arr = checks.check_finite(name, state)
         if arr.shape not in ((4,), (6,)):
             raise InputError(f"{name} must be 4 numbers (x, y, vx, vy) or 6 (x, y, z, vx, vy, "

@@ -46,6 +46,10 @@ def _origin_offset(origin, mass_ratio, dim):
     if key not in ORIGINS:
         raise InputError(f"origin must be one of {', '.join(ORIGINS)}, got {origin!r}")
     offset = np.zeros(2 * dim)
+    if key == "barycentre" and mass_ratio is not None:
+        raise InputError("mass_ratio is not used with origin='barycentre' (the barycentre is the "
+                         "origin of both frames); give it only with origin='primary' or "
+                         "'secondary'")
     if key != "barycentre":
         if mass_ratio is None:
             raise InputError(f"origin={origin!r} needs mass_ratio (the primaries' positions "
@@ -149,7 +153,7 @@ def synodic_to_inertial(state, time, theta0=0.0, origin="barycentre", mass_ratio
     origin : {'barycentre', 'primary', 'secondary'}
         Origin of the inertial frame.
     mass_ratio : float, optional
-        mu; required when the origin is a primary.
+        mu; required when the origin is a primary, refused with the barycentre (unused).
 
     Returns
     -------

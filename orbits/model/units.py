@@ -32,7 +32,7 @@ astropy (optional, the ``units`` extra) is never required: when a value is an
 
 import numpy as np
 
-from ..plumbing.checks import check_finite
+from ..plumbing.checks import check_finite, shown
 from ..plumbing.errors import InputError
 from .systems import AU_KM, DAY_S, JULIAN_YEAR_S, get_system
 
@@ -178,8 +178,18 @@ def from_units(value, quantity, system, units="nd"):
         value, units = _quantity_value(value, quantity)
     factor = scale(quantity, units, system)
     arr = check_finite(quantity, value)
-    out = arr / factor
+    with np.errstate(over="ignore"):
+        out = _finite(arr / factor, quantity, units, value)
     return float(out) if out.ndim == 0 else out
+
+
+def _finite(out, quantity, units, value):
+    """``out`` if every converted value is finite: a conversion that overflows the doubles
+    (``1e308`` nondimensional lengths in km) is refused, not returned as inf."""
+    if not np.all(np.isfinite(out)):
+        raise InputError(f"{quantity} {shown(value)} does not fit in a double in {units!r} "
+                         "units (the conversion overflows)")
+    return out
 
 
 def to_units(value, quantity, system, units="nd", to_quantity=False):
@@ -190,7 +200,8 @@ def to_units(value, quantity, system, units="nd", to_quantity=False):
     """
     factor = scale(quantity, units, system)
     arr = check_finite(quantity, value)
-    out = arr * factor
+    with np.errstate(over="ignore"):
+        out = _finite(arr * factor, quantity, units, value)
     if to_quantity:
         return out * astropy_unit(quantity, units)
     return float(out) if out.ndim == 0 else out
@@ -213,8 +224,9 @@ def state_to_units(state, system, units="nd", to_quantity=False):
     """
     check_units(units)
     s, dim = _state_parts(state)
-    pos = s[..., :dim] * scale("length", units, system)
-    vel = s[..., dim:] * scale("velocity", units, system)
+    with np.errstate(over="ignore"):
+        pos = _finite(s[..., :dim] * scale("length", units, system), "state", units, state)
+        vel = _finite(s[..., dim:] * scale("velocity", units, system), "state", units, state)
     if to_quantity:
         return pos * astropy_unit("length", units), vel * astropy_unit("velocity", units)
     return np.concatenate([pos, vel], axis=-1)
@@ -239,8 +251,10 @@ def state_from_units(state, system, units="nd", velocity=None):
         return np.concatenate([pos, vel], axis=-1)
     check_units(units)
     s, dim = _state_parts(state)
-    return np.concatenate([s[..., :dim] / scale("length", units, system),
-                           s[..., dim:] / scale("velocity", units, system)], axis=-1)
+    with np.errstate(over="ignore"):
+        out = np.concatenate([s[..., :dim] / scale("length", units, system),
+                              s[..., dim:] / scale("velocity", units, system)], axis=-1)
+    return _finite(out, "state", units, state)
 
 
 def unit_labels(units):

@@ -117,6 +117,7 @@ def verify_orbit(state, period, mass_ratio, correct=False, rtol=VERIFY_RTOL, ato
     NumericalFailure
         If the integration or the correction fails.
     """
+    correct = checks.check_flag("correct", correct)
     closure = closure_error(state, period, mass_ratio, rtol=rtol, atol=atol)
     if not correct:
         return Verification(closure)

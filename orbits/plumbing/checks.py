@@ -93,8 +93,32 @@ def check_integer(name, value, low=1, high=None):
     return int(value)
 
 
+def _non_number(value):
+    """The first boolean, string or complex number inside ``value`` (nested sequences and
+    arrays), or None: numpy would turn ``True`` into 1.0 and ``"2.5"`` into 2.5."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "bUSc":
+            return value.flat[0] if value.size else value
+        if value.dtype.kind != "O":
+            return None
+        value = value.tolist()
+    if isinstance(value, (bool, np.bool_, str, bytes, complex, np.complexfloating)):
+        return value
+    if isinstance(value, (list, tuple)):
+        for item in value:
+            found = _non_number(item)
+            if found is not None:
+                return found
+    return None
+
+
 def check_finite(name, value):
-    """``value`` as a float array, or raise naming ``name`` if it is not numeric or not finite."""
+    """``value`` as a float array, or raise naming ``name`` if it is not numeric (booleans,
+    strings and complex numbers are refused) or not finite."""
+    bad = _non_number(value)
+    if bad is not None:
+        raise InputError(f"{name} must be real numbers, got {type(bad).__name__} "
+                         f"{shown(bad)} in {shown(value)}")
     try:
         arr = np.asarray(value, dtype=float)
     except OverflowError:  # an int beyond the double range
@@ -104,6 +128,14 @@ def check_finite(name, value):
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite, got {shown(value)}")
     return arr
+
+
+def check_flag(name, value):
+    """A boolean (True or False, numpy's too): a string such as ``"no"`` is refused, not read
+    as true."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InputError(f"{name} must be True or False, got {shown(value)}")
 
 
 def check_state(state, name="state"):

@@ -58,10 +58,11 @@ def test_round_trip(state, origin):
     rng = np.random.default_rng(3)
     traj = state + 0.3 * rng.normal(size=(50, state.size))
     times = np.linspace(-20.0, 40.0, 50)
-    there = frames.synodic_to_inertial(traj, times, THETA0, origin, MU)
-    back = frames.inertial_to_synodic(there, times, THETA0, origin, MU)
+    mu = None if origin.startswith("barycent") else MU  # the barycentre needs no mass ratio
+    there = frames.synodic_to_inertial(traj, times, THETA0, origin, mu)
+    back = frames.inertial_to_synodic(there, times, THETA0, origin, mu)
     np.testing.assert_allclose(back, traj, rtol=1e-15, atol=1e-15 * np.abs(traj).max())
-    single = frames.synodic_to_inertial(traj[7], times[7], THETA0, origin, MU)
+    single = frames.synodic_to_inertial(traj[7], times[7], THETA0, origin, mu)
     np.testing.assert_array_equal(single, there[7])
 
 
@@ -109,7 +110,8 @@ def test_against_inertial_integration(state, origin):
     """Synodic integration then conversion == conversion then inertial integration."""
     times = np.linspace(0.0, 6.0, 13)
     syn = integrate(synodic_field, state, 0.0, 6.0, (MU,), times)
-    converted = frames.synodic_to_inertial(syn, times, THETA0, origin, MU)
+    converted = frames.synodic_to_inertial(syn, times, THETA0, origin,
+                                           None if origin == "barycentre" else MU)
     start = frames.synodic_to_inertial(state, 0.0, THETA0)  # barycentric for the field
     inert = integrate(inertial_field, start, 0.0, 6.0, (MU, THETA0), times)
     if origin != "barycentre":  # subtract the body's circular motion, written by hand
@@ -167,6 +169,8 @@ def test_errors():
         frames.synodic_to_inertial(PLANAR, 0.0, origin="moon")
     with pytest.raises(InputError, match="needs mass_ratio"):
         frames.synodic_to_inertial(PLANAR, 0.0, origin="primary")
+    with pytest.raises(InputError, match="mass_ratio is not used"):
+        frames.synodic_to_inertial(PLANAR, 0.0, origin="barycentre", mass_ratio=0.7)
     with pytest.raises(InputError, match=r"\(\.\.\., 4\) or \(\.\.\., 6\)"):
         frames.synodic_to_inertial([1.0, 2.0, 3.0], 0.0)
     with pytest.raises(InputError, match="time must broadcast"):

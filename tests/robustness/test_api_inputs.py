@@ -222,3 +222,37 @@ def test_functions_raise_only_input_error_or_numerical_failure_many(name):
     function, strategies = {**_orbits_cases(), **_linear_modes_cases()}[name]
     _api(function, settings(SLOW, max_examples=30 if name == "follow_family" else 100),
          **strategies)
+
+
+@pytest.mark.parametrize("bad", [[True, True, False, False], ["0.48", 0.86, 0.0, 0.0],
+                                 np.array([0.48 + 0j, 0.86, 0.0, 0.0]),
+                                 [0.48, np.bool_(True), 0.0, 0.0]],
+                         ids=["booleans", "string", "complex", "numpy-bool"])
+def test_states_hold_real_numbers_only(bad):
+    # numpy would read True as 1.0 and "0.48" as 0.48: the state is refused, naming it
+    import orbits
+    with pytest.raises(InputError, match="state must be real numbers"):
+        orbits.propagate(bad, 1.0, 0.012150585609624)
+    with pytest.raises(InputError, match="state must be real numbers"):
+        orbits.jacobi_constant(bad, 0.012150585609624)
+
+
+@pytest.mark.parametrize("call", [
+    lambda o, s: o.verify_orbit(s, 6.3, 0.012150585609624, correct="no"),
+    lambda o, s: o.propagate_batch([s], 1.0, 0.012150585609624, stm="yes"),
+    lambda o, s: o.propagate_to_event(s, 0.012150585609624, "vy", 0.0, stm=1),
+], ids=["verify_orbit-correct", "propagate_batch-stm", "propagate_to_event-stm"])
+def test_flags_are_booleans(call):
+    import orbits
+    state = [0.5 - 0.012150585609624 + 0.01, 3 ** 0.5 / 2, 0.0, 0.0]
+    with pytest.raises(InputError, match="must be True or False"):
+        call(orbits, state)
+
+
+def test_unit_conversions_that_overflow_are_refused():
+    import orbits
+    assert orbits.to_units(1.0, "length", "earth-moon", "km-s") == pytest.approx(384400.0)
+    with pytest.raises(InputError, match="overflows"):
+        orbits.to_units(1e308, "length", "earth-moon", "km-s")
+    with pytest.raises(InputError, match="overflows"):
+        orbits.state_to_units([1e308, 0.0, 0.0, 0.0], "earth-moon", "km-s")
