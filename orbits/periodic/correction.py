@@ -41,6 +41,10 @@ FIXES = ("jacobi", "period")
 MAX_CORRECTION_TOLERANCE = 1e-8
 #: Most Newton updates of a correction: Newton converges in a handful or not at all.
 MAX_ITERATIONS = 1000
+#: Shortest period guess (synodic time units): a Kepler orbit of the collision radius 1e-3
+#: about the larger primary has T = 2 pi 1e-4.5 = 2e-4, so no orbit the integrator follows is
+#: shorter; over a far shorter T every state "closes" to rounding.
+MIN_PERIOD = 1e-6
 
 
 def check_correction_tolerances(rtol, atol):
@@ -92,7 +96,8 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
         Initial guess (x, y, vx, vy) or (x, y, z, vx, vy, vz), synodic barycentric frame,
         nondimensional; e.g. :func:`orbits.model.cr3bp.linear_orbit_state`.
     period : float
-        Guess of the period (synodic time units); with ``fix='period'`` the period kept.
+        Guess of the period (synodic time units), at least :data:`MIN_PERIOD` = 1e-6; with
+        ``fix='period'`` the period kept.
     mass_ratio : float
         0 < mu <= 1/2.
     fix : {'jacobi', 'period'}
@@ -143,7 +148,7 @@ def correct_orbit(state, period, mass_ratio, fix="jacobi", jacobi_constant=None,
     mu = cr3bp.check_mass_ratio(mass_ratio)
     x0 = check_orbit_state(state).copy()
     model = CR3BP(mu, x0.size // 2)
-    t = checks.check_positive("period", period)
+    t = checks.check_number("period", period, low=MIN_PERIOD)
     if fix not in FIXES:
         raise InputError(f"fix must be 'jacobi' or 'period', got {fix!r}")
     shooting = check_shooting(model, "full" if symmetry is None else symmetry)

@@ -5,7 +5,9 @@ writable, in the user's cache directory; with neither writable the kernel's deco
 ("cannot cache function ...: no locator available") and every command fails at import.
 :func:`configure` runs once, before numba is first imported (from ``orbits/__init__.py``), and
 in that case points ``NUMBA_CACHE_DIR`` at a private temporary directory, saying so in one line
-on stderr.  It never overrides a ``NUMBA_CACHE_DIR`` the user has set.
+on stderr.  A ``NUMBA_CACHE_DIR`` the user has set is kept while it is writable; an unwritable
+one is replaced the same way, with the reason on stderr (numba would otherwise fail inside the
+first kernel's compilation).
 """
 
 import os
@@ -30,14 +32,19 @@ def _user_cache_dir():
 def configure(package_dir, stream=None):
     """Set ``NUMBA_CACHE_DIR`` when neither ``package_dir`` nor the user cache directory is
     writable; return the directory chosen, or None when numba's own choice works."""
-    if "NUMBA_CACHE_DIR" in os.environ:
+    given = os.environ.get("NUMBA_CACHE_DIR")
+    if given is not None:
+        if _writable(given):
+            return None
+        why = f"NUMBA_CACHE_DIR={given!r} is not writable"
+    elif _writable(os.path.join(package_dir, "__pycache__")) or _writable(_user_cache_dir()):
         return None
-    if _writable(os.path.join(package_dir, "__pycache__")) or _writable(_user_cache_dir()):
-        return None
+    else:
+        why = "the package directory and the user cache are not writable"
     fallback = os.path.join(tempfile.gettempdir(), f"l4orbits-numba-{os.getuid()}")
     if not _writable(fallback):
         fallback = tempfile.mkdtemp(prefix="l4orbits-numba-")
     os.environ["NUMBA_CACHE_DIR"] = fallback
-    (stream or sys.stderr).write(f"l4orbits: the package directory and the user cache are not "
-                                 f"writable; numba caches compiled kernels in {fallback}\n")
+    (stream or sys.stderr).write(f"l4orbits: {why}; numba caches compiled kernels in "
+                                 f"{fallback}\n")
     return fallback

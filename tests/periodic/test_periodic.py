@@ -345,3 +345,11 @@ def test_small_mu_long_orbits_correct(mu, order, amplitude):
     # independent closure check by scipy's DOP853 at its floor, within its own noise
     final = scipy_flow(true.state, true.period, mu)
     assert np.linalg.norm(final - true.state) / true.amplitude < 1e-8
+
+
+def test_a_period_guess_below_any_orbit_is_refused():
+    # over T = 1e-300 every state closes to rounding: the correction would "converge" onto a
+    # multiple of a shorter orbit; such a guess is bad input, named with its range
+    state = cr3bp.l4_state(EARTH_MOON) + np.array([0.01, 0.0, 0.0, 0.0])
+    with pytest.raises(InputError, match="period must be finite and >= 1e-06"):
+        periodic.correct_orbit(state, 1e-300, EARTH_MOON)

@@ -162,7 +162,21 @@ def test_numba_cache_left_alone_when_writable_or_set(monkeypatch, tmp_path):
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     assert numba_cache.configure(str(tmp_path)) is None
     assert "NUMBA_CACHE_DIR" not in os.environ
+    # a directory the user set is kept while it is writable, whatever else is not
     monkeypatch.setenv("NUMBA_CACHE_DIR", "/somewhere")
-    monkeypatch.setattr(numba_cache, "_writable", lambda path: False)
+    monkeypatch.setattr(numba_cache, "_writable", lambda path: path == "/somewhere")
     assert numba_cache.configure("/read/only") is None
     assert os.environ["NUMBA_CACHE_DIR"] == "/somewhere"
+
+
+def test_an_unwritable_numba_cache_dir_is_replaced_with_a_note(monkeypatch, tmp_path):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "/proc/nonexistent/cache")
+    note = io.StringIO()
+    chosen = numba_cache.configure(str(tmp_path), stream=note)
+    assert chosen is not None and os.environ["NUMBA_CACHE_DIR"] == chosen
+    assert os.access(chosen, os.W_OK) and "/proc/nonexistent/cache" in note.getvalue()
+    # a writable one is kept, silently
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    note = io.StringIO()
+    assert numba_cache.configure(str(tmp_path), stream=note) is None
+    assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path) and note.getvalue() == ""
