@@ -27,7 +27,8 @@ the expansion's is up to 2 times smaller.)
 Every orbit carries its own a-posteriori error figure, :attr:`SeriesOrbit.defect`, the closure
 error predicted from the orbit's defect in the full equations of motion
 (:meth:`SeriesModel.defect`, calibrated in :data:`orbits.series.verdict.DEFECT_WARNING`);
-warnings and refusals follow it.  The radius of convergence is an estimate shown for
+warnings and refusals follow it, one verdict (:meth:`SeriesModel.check_amplitude`) for every
+evaluator that takes an amplitude.  The radius of convergence is an estimate shown for
 information.
 
 Why the tangential axis is the default master of a planar family: in both families the
@@ -46,7 +47,7 @@ import numpy as np
 
 from ..model import cr3bp, spatial
 from ..plumbing.checks import check_finite, check_positive
-from ..plumbing.errors import NumericalFailure, SeriesWarning
+from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import issue_warnings
 from . import expansion as planar_expansion
 from . import spatial_expansion
@@ -56,6 +57,10 @@ from .verdict import (SeriesOrbit, amplitude_verdict, build_warnings, check_orde
                       check_samples, equation_defect, estimate_radius)
 
 __all__ = ["SeriesModel", "SeriesOrbit", "build_model", "build_vertical_model"]
+
+#: Verdicts a model keeps (:meth:`SeriesModel.check_amplitude`), the most recent amplitudes:
+#: a few hundred bytes each.
+VERDICT_CACHE_SIZE = 1024
 
 #: The force expansion and the frame module (principal axes, Jacobi constant) of each
 #: dimension of the problem.
@@ -102,25 +107,94 @@ class SeriesModel:
     radius_of_convergence: float
     warnings: tuple
     slave_series: tuple = field(repr=False)
+    _verdicts: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def check_amplitude(self, amplitude):
-        """Validate eps; return (eps, warnings, defect) or raise where the orbit is useless
-        (see :func:`orbits.series.verdict.amplitude_verdict`)."""
-        return amplitude_verdict(self, amplitude, self.family)
+        """The verdict on the orbit at eps: ``(eps, warnings, defect)``, or a refusal.
+
+        The one verdict of every evaluator taking an amplitude (:meth:`frequency`,
+        :meth:`period`, :meth:`principal_state`, :meth:`state`, :meth:`orbit`), from
+        :func:`orbits.series.verdict.amplitude_verdict`: the predicted closure error
+        (:meth:`defect`) above :data:`~orbits.series.verdict.DEFECT_WARNING` adds a warning,
+        above :data:`~orbits.series.verdict.DEFECT_FAILURE` refuses the orbit; an amplitude so
+        small that float64 rounding about L4 alone would spoil it is refused as out of range.
+        ``warnings`` starts with the model's own (:attr:`warnings`).
+
+        Kept per amplitude (the most recent :data:`VERDICT_CACHE_SIZE`), refusals included,
+        so evaluating the same orbit again, e.g. at more phases, does not recompute the
+        defect.  This method issues no warning; the evaluators do.
+
+        Raises
+        ------
+        InputError
+            eps not a finite number > 0, or below the smallest amplitude float64 resolves
+            about L4 (the message gives it).
+        NumericalFailure
+            The predicted closure error exceeds 1: past the series' reach.
+        """
+        eps = check_positive("amplitude", amplitude)
+        cache = self._verdicts
+        found = cache.get(eps)
+        if found is None:
+            try:
+                found = amplitude_verdict(self, eps, self.family, self._advice)
+            except (InputError, NumericalFailure) as exc:
+                found = exc
+            if len(cache) >= VERDICT_CACHE_SIZE:
+                try:  # first in, first out; another thread may have evicted it already
+                    del cache[next(iter(cache))]
+                except (KeyError, RuntimeError, StopIteration):
+                    pass
+            cache[eps] = found
+        if isinstance(found, NumericalFailure):
+            raise NumericalFailure(str(found), **found.reached)
+        if isinstance(found, InputError):
+            raise InputError(str(found))
+        return found
+
+    def _judged(self, amplitude):
+        """:meth:`check_amplitude`, issuing this amplitude's warnings as
+        :class:`~orbits.plumbing.errors.SeriesWarning` at the caller of the public evaluator
+        (the model's own were issued when it was built)."""
+        verdict = self.check_amplitude(amplitude)
+        issue_warnings(verdict[1][len(self.warnings):], SeriesWarning, stacklevel=4)
+        return verdict
+
+    @property
+    def _advice(self):
+        return (", use the tangential master (it reaches further)" if self.master == "radial"
+                else "")
 
     def frequency(self, amplitude):
-        """Angular frequency w(eps) (synodic units), truncated at eps^(order - 1)."""
-        return self.series.frequency(self.check_amplitude(amplitude)[0])
+        """Angular frequency w(eps) (synodic units), truncated at eps^(order - 1).
+
+        Judged like every evaluator (:meth:`check_amplitude`): warns with
+        :class:`~orbits.plumbing.errors.SeriesWarning` where the predicted closure error
+        exceeds 1e-4 and raises NumericalFailure where it exceeds 1.
+        """
+        return self.series.frequency(self._judged(amplitude)[0])
 
     def period(self, amplitude):
-        """Period 2 pi / w(eps) (synodic time units)."""
-        return 2.0 * math.pi / self.frequency(amplitude)
+        """Period 2 pi / w(eps) (synodic time units); judged as :meth:`frequency`."""
+        return 2.0 * math.pi / self.series.frequency(self._judged(amplitude)[0])
 
     def principal_state(self, amplitude, phase=0.0):
         """States ``(q, q')`` in the principal-axis frame at phases tau (radians):
-        (xi, eta, xi', eta') in the plane, (xi, eta, zeta, xi', eta', zeta') in space."""
-        eps = self.check_amplitude(amplitude)[0]
-        return self._principal_state(eps, check_finite("phase", phase))
+        (xi, eta, xi', eta') in the plane, (xi, eta, zeta, xi', eta', zeta') in space.
+
+        Judged as :meth:`frequency` (once per amplitude, whatever the number of phases).
+        """
+        phase = check_finite("phase", phase)
+        return self._principal_state(self._judged(amplitude)[0], phase)
+
+    def displacement(self, amplitude):
+        """|X0 - X_L4| of the orbit at phase 0 (nondimensional state norm), formed in the
+        principal-axis frame, so without the rounding of L4's synodic coordinates.
+
+        One of the figures the verdict reads (with :meth:`defect`), so not judged itself.
+        """
+        eps = check_positive("amplitude", amplitude)
+        return float(np.linalg.norm(self._principal_state(eps, 0.0)))
 
     def _principal_state(self, eps, phase, rates=False):
         """Principal-axis states at phases tau; with ``rates`` also their d/dtau.
@@ -151,9 +225,12 @@ class SeriesModel:
 
     def state(self, amplitude, phase=0.0):
         """Synodic state(s) at phase(s) tau = w t (radians): (x, y, vx, vy) for a planar
-        family, (x, y, z, vx, vy, vz) for the vertical one."""
-        eps = self.check_amplitude(amplitude)[0]
-        return self._to_synodic(self._principal_state(eps, check_finite("phase", phase)))
+        family, (x, y, z, vx, vy, vz) for the vertical one.
+
+        Judged as :meth:`frequency` (once per amplitude, whatever the number of phases).
+        """
+        phase = check_finite("phase", phase)
+        return self._to_synodic(self._principal_state(self._judged(amplitude)[0], phase))
 
     def defect(self, amplitude):
         """Predicted closure error of the series orbit at eps, from its equation defect.
@@ -169,7 +246,11 @@ class SeriesModel:
         Cost: one evaluation of the series and the field at the samples.  Calibrated against
         the true closure (see :data:`orbits.series.verdict.DEFECT_WARNING`): an upper bound
         within a factor 2.5, typically 3 times pessimistic, down to the integration floor
-        near 1e-12.
+        near 1e-12.  At very small amplitudes it is float64 rounding about L4, growing like
+        1 / eps (:func:`orbits.series.verdict.rounding_floor`).
+
+        One of the figures the verdict reads (:meth:`check_amplitude`), so not judged itself:
+        it is returned at any amplitude, inf where the series gives no finite orbit.
         """
         eps = check_positive("amplitude", amplitude)
         w = self.series.frequency(eps)
@@ -201,23 +282,30 @@ class SeriesModel:
         samples : int
             Number of equally spaced phases in [0, 2 pi) to evaluate (0 for none).
 
+        Returns
+        -------
+        SeriesOrbit
+            With the verdict's warnings (:meth:`check_amplitude`) on it, also issued as
+            :class:`~orbits.plumbing.errors.SeriesWarning`.
+
         Raises
         ------
+        InputError
+            Bad amplitude or samples, or an amplitude below what float64 resolves about L4.
         NumericalFailure
             When the predicted closure error (``defect``) exceeds 1.
         """
-        eps, warnings, predicted = self.check_amplitude(amplitude)
         samples = check_samples(samples)
+        eps, warnings, predicted = self._judged(amplitude)
         w = self.series.frequency(eps)
         state = self._to_synodic(self._principal_state(eps, 0.0))
         phases = traj = None
         if samples:
             phases = 2.0 * math.pi * np.arange(samples) / samples
             traj = self._to_synodic(self._principal_state(eps, phases))
-        issue_warnings(warnings[len(self.warnings):], SeriesWarning)
         jacobi = _FRAMES[self.relations.mode.dimension].jacobi_constant(state, self.mass_ratio)
-        return SeriesOrbit(eps, w, 2.0 * math.pi / w, state, float(jacobi), phases, traj,
-                           warnings, predicted)
+        return SeriesOrbit(self.mass_ratio, eps, w, 2.0 * math.pi / w, state, float(jacobi),
+                           phases, traj, warnings, predicted)
 
 
 def _synthesise(cos_c, sin_c, tau):

@@ -32,6 +32,14 @@ DEFECT_WARNING = 1e-4
 #: orbits kept (with a warning) closed to 0.31 at worst; a threshold of 0.1 would have refused
 #: 17 orbits closing better than 0.1.
 DEFECT_FAILURE = 1.0
+#: float64's machine epsilon: the rounding of the coordinates and field terms of order 1 about
+#: L4 (see :func:`rounding_floor`).
+DBL_EPSILON = float(np.finfo(float).eps)
+#: Margin of :func:`rounding_floor` over T * DBL_EPSILON / |X0 - X_L4|: at amplitudes
+#: 3e-15 to 1e-11, where rounding is all of it, the defect lies between 0.71 and 1.68 times
+#: that on the long, short and vertical families, both masters, orders 1 to 25 and mu from
+#: 3e-6 to 0.0385, so the floor bounds it.
+ROUNDING_FLOOR_FACTOR = 2.0
 #: Share of the amplitude (see :meth:`orbits.series.lindstedt.LindstedtSeries.sine_defect`) above
 #: which the sine-secular residual is reported.
 SINE_DEFECT_WARNING = 1e-8
@@ -50,6 +58,8 @@ class SeriesOrbit(Result):
 
     Attributes
     ----------
+    mass_ratio : float
+        mu of the model the orbit comes from (places L4 and the primaries in :meth:`plot`).
     amplitude : float
         eps, first-harmonic amplitude of the master coordinate (nondimensional length).
     frequency, period : float
@@ -64,6 +74,8 @@ class SeriesOrbit(Result):
     trajectory : ndarray (n, 4) or (n, 6), or None
         Synodic states at ``phases`` (time ``phases / w`` after ``state``).
     warnings : tuple of str
+        The model's build warnings, then the verdict's on this amplitude
+        (:meth:`orbits.series.models.SeriesModel.check_amplitude`).
     defect : float
         A-posteriori error figure: the predicted closure error |X(T) - X0| / |X0 - X_L4| of
         the orbit, from its defect in the full CR3BP equations (see
@@ -72,24 +84,37 @@ class SeriesOrbit(Result):
         :data:`DEFECT_WARNING`).
     """
 
+    mass_ratio: float
     amplitude: float
     frequency: float
     period: float
     state: np.ndarray
     jacobi_constant: float
-    phases: np.ndarray = None
-    trajectory: np.ndarray = None
-    warnings: tuple = ()
+    phases: np.ndarray | None = None
+    trajectory: np.ndarray | None = None
+    warnings: tuple[str, ...] = ()
     defect: float = math.nan
 
-    def plot(self, mass_ratio, ax=None):
-        """Draw the sampled orbit with L4 and the primaries (:func:`orbits.plumbing.plotting.plot_orbit`;
-        the orbit must have been evaluated with ``samples``); returns the Axes."""
+    def plot(self, ax=None):
+        """Draw the sampled orbit with L4 and the primaries
+        (:func:`orbits.plumbing.plotting.plot_orbit`: one Axes for a planar orbit, three
+        projections for a spatial one; ``ax`` the Axes to draw on, a new figure when None).
+
+        Returns
+        -------
+        ndarray of matplotlib Axes
+
+        Raises
+        ------
+        InputError
+            If the orbit was evaluated without ``samples`` (there is no trajectory to draw).
+        """
         if self.trajectory is None:
             raise InputError("plot needs a sampled orbit: evaluate it with samples > 0")
         from ..plumbing.plotting import plot_orbit
 
-        return plot_orbit(self.trajectory, mass_ratio, ax=ax, label=f"eps = {self.amplitude:g}")
+        return plot_orbit(self.trajectory, self.mass_ratio, ax=ax,
+                          label=f"eps = {self.amplitude:g}")
 
 
 #: Most phases an orbit is sampled at: 6 doubles a state, so 10^6 samples are 48 MB.
@@ -137,21 +162,75 @@ def build_warnings(series, radius, warnings, name, advice=""):
     return tuple(warnings)
 
 
-def amplitude_verdict(model, amplitude, name):
+def rounding_floor(period, displacement):
+    """The predicted closure error that float64 rounding alone gives an orbit about L4.
+
+    The synodic coordinates of L4 and the terms of the field near it (gravity, centrifugal and
+    Coriolis accelerations) are of order 1 and cancel at L4, so each is rounded to about
+    ``DBL_EPSILON`` absolute; over a period T the defect's integrand holds that much whatever
+    the series, relative to the orbit's size::
+
+        floor = ROUNDING_FLOOR_FACTOR * T * DBL_EPSILON / |X0 - X_L4|.
+
+    It grows like 1 / eps: it is the small-amplitude limit of
+    :meth:`orbits.series.models.SeriesModel.defect`, which no order lowers.  The returned
+    state is no better: its position is rounded about L4 likewise (L4's own float position
+    misses it by about 5e-17), so an orbit whose floor exceeds :data:`DEFECT_FAILURE` cannot
+    be told from L4 in float64.
+
+    Parameters
+    ----------
+    period : float
+        T (synodic time units).
+    displacement : float
+        |X0 - X_L4| (nondimensional state norm), formed without rounding L4's coordinates.
+    """
+    return ROUNDING_FLOOR_FACTOR * period * DBL_EPSILON / displacement
+
+
+def smallest_amplitude(eps, floor):
+    """The amplitude at which the rounding floor falls to :data:`DEFECT_FAILURE`, from the
+    floor at a smaller amplitude eps (where the floor is proportional to 1 / eps), rounded
+    up to two significant digits so that the printed value is allowed."""
+    bound = eps * floor / DEFECT_FAILURE * (1.0 + 1e-9)
+    unit = 10.0 ** (math.floor(math.log10(bound)) - 1)
+    return math.ceil(bound / unit) * unit
+
+
+def amplitude_verdict(model, amplitude, name, advice=""):
     """Validate eps for ``model`` and judge its orbit: ``(eps, warnings, defect)``.
+
+    The orbit is refused when rounding alone would spoil it (:func:`rounding_floor` above
+    :data:`DEFECT_FAILURE`: the amplitude is too small for float64 about L4, an input out of
+    range) or when its predicted closure error exceeds :data:`DEFECT_FAILURE` (past the
+    series' reach); it is returned with a warning when the predicted closure error exceeds
+    :data:`DEFECT_WARNING` (saying whether rounding or the series limits it) or the
+    sine-secular residual reaches the orbit.
 
     Parameters
     ----------
     model : orbits.series.models.SeriesModel
-        Needs ``series``, ``defect(eps)``, ``warnings``, ``order`` and
-        ``radius_of_convergence``.
+        Needs ``series``, ``defect(eps)``, ``displacement(eps)``, ``warnings``, ``order``,
+        ``mass_ratio`` and ``radius_of_convergence``.
     amplitude : float
         eps > 0.
     name : str
         The family as the messages call it ('long', 'vertical', ...).
+    advice : str
+        Added to the advice of a refusal past the series' reach (e.g. another master axis).
+
+    Returns
+    -------
+    eps : float
+    warnings : tuple of str
+        ``model.warnings`` followed by this amplitude's.
+    defect : float
 
     Raises
     ------
+    InputError
+        eps not a finite positive number, or so small that the rounding floor exceeds
+        :data:`DEFECT_FAILURE` (the message gives the smallest allowed amplitude).
     NumericalFailure
         When the predicted closure error exceeds :data:`DEFECT_FAILURE` (or the series
         frequency is not positive): the series would give a wrong orbit.
@@ -159,8 +238,17 @@ def amplitude_verdict(model, amplitude, name):
     eps = check_positive("amplitude", amplitude)
     w = model.series.frequency(eps)
     if not w > 0.0:
-        raise NumericalFailure(f"series frequency {w:g} is not positive at amplitude {eps:g}",
-                               amplitude=eps)
+        raise NumericalFailure(f"series frequency {w:g} is not positive at amplitude {eps:g}, "
+                               f"far past the series' reach: lower the amplitude{advice}, or "
+                               "continue the family numerically", amplitude=eps)
+    floor = rounding_floor(2.0 * math.pi / w, model.displacement(eps))
+    if floor > DEFECT_FAILURE:
+        raise InputError(
+            f"amplitude must be >= {smallest_amplitude(eps, floor):.2g} for the "
+            f"order-{model.order} {name} series of mu = {model.mass_ratio!r}, got {eps:g}: "
+            "the orbit is so close to L4 that float64 rounding of the coordinates about L4 "
+            f"(relative {DBL_EPSILON:.1e}) alone predicts a closure error {floor:.2e} > "
+            f"{DEFECT_FAILURE:g}, whatever the order")
     predicted = model.defect(eps)
     radius = model.radius_of_convergence
     if not predicted <= DEFECT_FAILURE:
@@ -168,13 +256,16 @@ def amplitude_verdict(model, amplitude, name):
             f"amplitude {eps:g}: the order-{model.order} {name} series orbit misses the "
             f"equations of motion by a predicted closure error {predicted:.2e} > "
             f"{DEFECT_FAILURE:g} (estimated radius of convergence {radius:.3g}); the series "
-            "would give a wrong orbit. Lower the amplitude, change the order, or continue the "
-            "family numerically", amplitude=eps, defect=predicted, radius_of_convergence=radius)
+            f"would give a wrong orbit. Lower the amplitude, change the order{advice}, or "
+            "continue the family numerically",
+            amplitude=eps, defect=predicted, radius_of_convergence=radius)
     warnings = list(model.warnings)
     if predicted > DEFECT_WARNING:
-        warnings.append(
-            f"amplitude {eps:g}: predicted closure error {predicted:.2e} > {DEFECT_WARNING:g} "
-            "(defect of the series orbit in the equations of motion); expect a poor orbit")
+        cause = (f", within the float64 rounding floor {floor:.2e} of an orbit this close to "
+                 "L4: a larger amplitude is more accurate" if predicted <= floor else
+                 " (defect of the series orbit in the equations of motion)")
+        warnings.append(f"amplitude {eps:g}: predicted closure error {predicted:.2e} > "
+                        f"{DEFECT_WARNING:g}{cause}; expect a poor orbit")
     sine = model.series.sine_defect(eps)
     if sine > SINE_DEFECT_WARNING:
         warnings.append(

@@ -1,7 +1,8 @@
 """The result protocol: every public result of the integrators, the corrector, stability,
-verification, symmetries, systems and linear_modes survives ``to_dict`` -> strict JSON ->
-``from_dict`` unchanged (arrays bit for bit, NaN as NaN), carries ``warnings``, and draws with
-``plot(ax=None)`` where it draws at all.  Each instance is made by the package itself."""
+verification, symmetries, systems, the series and linear_modes survives ``to_dict`` -> strict
+JSON -> ``from_dict`` unchanged (arrays bit for bit, NaN as NaN), carries ``warnings``, and
+draws with ``plot(ax=None)`` where it draws at all.  Each instance is made by the package
+itself."""
 
 import dataclasses
 import importlib
@@ -14,6 +15,7 @@ import pytest
 
 import orbits
 from orbits.plumbing import results
+from orbits.plumbing.errors import SeriesWarning
 from orbits.plumbing.results import Result, array_field, result_differences
 
 from linear_modes import campbell, discrete, rotors, sandwich, timoshenko
@@ -28,7 +30,8 @@ ROTOR = dict(mass=10.0, jt=0.1, jp=0.2, d11=1e6, d12=1e4, d22=1e4)
 #: The modules whose public results this file covers.
 MODULES = ("orbits.integrate.results", "orbits.periodic.newton", "orbits.periodic.stability",
            "orbits.periodic.spatial_stability", "orbits.periodic.verification",
-           "orbits.periodic.symmetric", "orbits.model.systems", "linear_modes.timoshenko",
+           "orbits.periodic.symmetric", "orbits.model.systems", "orbits.series.verdict",
+           "linear_modes.timoshenko",
            "linear_modes.sandwich", "linear_modes.discrete", "linear_modes.rotors",
            "linear_modes.campbell")
 
@@ -67,7 +70,21 @@ def _quadruplet_monodromy():
 
 
 @pytest.fixture(scope="module")
-def instances(planar_orbit, spatial_orbit):
+def series_orbits():
+    """Series orbits: unsampled (phases and trajectory None), sampled in 3-D, and one past the
+    warning threshold (warnings on the result)."""
+    with pytest.warns(SeriesWarning, match="predicted closure error"):
+        warned = orbits.build_model(MU, "long", 15).orbit(0.3)
+    return {
+        "SeriesOrbit": orbits.build_model(MU, "long", 5).orbit(0.01),
+        "SeriesOrbit (vertical, sampled)": orbits.build_model(MU, "vertical", 5).orbit(
+            0.05, samples=8),
+        "SeriesOrbit (warned)": warned,
+    }
+
+
+@pytest.fixture(scope="module")
+def instances(planar_orbit, spatial_orbit, series_orbits):
     """name -> a result made by the package (small, fast calls)."""
     orbit = planar_orbit
     times = np.linspace(0.0, orbit.period, 5)
@@ -113,6 +130,7 @@ def instances(planar_orbit, spatial_orbit):
         "CriticalSpeed": campbell.critical_speeds(**ROTOR)[0],
         "CampbellDiagram": campbell.campbell(np.linspace(0.0, 3000.0, 4), **ROTOR,
                                              orders=(1.0, 2.0)),
+        **series_orbits,
     }
 
 
@@ -124,7 +142,10 @@ CASES = ["Propagation", "Propagation (stm, samples)", "Propagation (DOP853)", "B
          "ClosestApproach (no system, no times)", "TimoshenkoFrequencies",
          "TimoshenkoFrequencies (exact)", "SandwichBeam", "SandwichFrequencies", "TwoDofModes",
          "Modes", "Modes (gyroscopic: complex shapes)", "Whirl", "CriticalSpeed",
-         "CampbellDiagram"]
+         "CampbellDiagram", "SeriesOrbit", "SeriesOrbit (vertical, sampled)",
+         "SeriesOrbit (warned)"]
+#: The cases whose maker produces warnings: ``warnings`` is a field, in their JSON.
+WARNING_FIELDS = {"SeriesOrbit", "SeriesOrbit (vertical, sampled)", "SeriesOrbit (warned)"}
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -150,6 +171,9 @@ def test_the_cases_exercise_what_json_loses(instances):
     assert instances["Modes"].shapes.dtype.kind == "f"
     assert instances["PeriodicOrbit"].monodromy_eigenvalues.dtype.kind == "c"
     assert instances["TimoshenkoFrequencies (exact)"].rejected.shape == (0,)
+    assert instances["SeriesOrbit"].phases is None and instances["SeriesOrbit"].trajectory is None
+    assert instances["SeriesOrbit (vertical, sampled)"].trajectory.shape == (8, 6)
+    assert len(instances["SeriesOrbit (warned)"].warnings) == 1
 
 
 def _public_results():
@@ -167,23 +191,30 @@ def test_every_public_result_of_these_modules_is_round_tripped(instances):
     assert _public_results() - covered == set()
 
 
-def test_every_result_has_warnings_outside_its_json(instances):
+def test_every_result_has_warnings(instances):
     for name in CASES:
         result = instances[name]
-        assert result.warnings == () and isinstance(result.warnings, tuple), name
-        # none of these results has a source of warnings: not a field, not in to_dict
-        assert "warnings" not in result.to_dict(), name
+        assert isinstance(result.warnings, tuple), name
+        if name in WARNING_FIELDS:  # a field, kept in the JSON as a list of str
+            assert round_trip(result).warnings == result.warnings, name
+            assert result.to_dict()["warnings"] == list(result.warnings), name
+        else:  # no source of warnings: not a field, not in to_dict
+            assert result.warnings == (), name
+            assert "warnings" not in result.to_dict(), name
+    assert instances["SeriesOrbit (warned)"].warnings[0].startswith("amplitude 0.3: predicted")
 
 
 def test_plots_share_one_signature(instances):
-    drawable = [cls for cls in _public_results() if hasattr(cls, "plot")]
-    assert drawable == [campbell.CampbellDiagram]
+    drawable = {cls for cls in _public_results() if hasattr(cls, "plot")}
+    assert drawable == {campbell.CampbellDiagram, orbits.SeriesOrbit}
     for cls in drawable:
         params = list(inspect.signature(cls.plot).parameters.values())
         assert [p.name for p in params] == ["self", "ax"] and params[1].default is None
     pytest.importorskip("matplotlib")
     ax = instances["CampbellDiagram"].plot()
     assert ax.figure is not None and len(ax.lines) > 0
+    axes = round_trip(instances["SeriesOrbit (vertical, sampled)"]).plot()
+    assert len(axes) == 3 and all(len(a.lines) == 4 for a in axes)  # orbit, L4, primaries
 
 
 # The comparison itself: each of these differences must be seen.
@@ -231,11 +262,38 @@ def test_a_wrong_kind_breaks_the_round_trip(instances):
     assert result_differences(st, stability.Stability(**vars(wrong))) == ["rotation_number"]
 
 
+def test_an_unsampled_series_orbit_needs_its_optional_arrays(instances):
+    """Declared plain arrays, the missing samples of an unsampled orbit come back as NaN
+    arrays instead of None."""
+    orbit = instances["SeriesOrbit"]
+
+    @dataclasses.dataclass(frozen=True)
+    class PlainArrays(Result):
+        mass_ratio: float
+        amplitude: float
+        frequency: float
+        period: float
+        state: np.ndarray
+        jacobi_constant: float
+        phases: np.ndarray = None
+        trajectory: np.ndarray = None
+        warnings: tuple[str, ...] = ()
+        defect: float = math.nan
+
+    wrong = PlainArrays.from_dict(json.loads(json.dumps(orbit.to_dict(), allow_nan=False)))
+    assert np.isnan(wrong.phases)
+    assert result_differences(orbit, orbits.SeriesOrbit(**vars(wrong))) == ["phases",
+                                                                           "trajectory"]
+
+
 def test_from_dict_names_missing_fields_and_ignores_derived_keys():
     with pytest.raises(orbits.InputError, match="lacks multipliers"):
         stability.Stability.from_dict({"index": 0.5, "rotation_number": 0.1,
                                        "on_unit_circle": True})
     with pytest.raises(orbits.InputError, match="mass_ratio"):
         orbits.PeriodicOrbit.from_dict({"state": [0.0] * 4})
+    with pytest.raises(orbits.InputError, match="lacks mass_ratio$"):
+        data = orbits.build_model(MU, "long", 3).orbit(0.001).to_dict()
+        orbits.SeriesOrbit.from_dict({k: v for k, v in data.items() if k != "mass_ratio"})
     beam = sandwich.SandwichBeam.from_dict({**sandwich.SandwichBeam().to_dict(), "extra": 1})
     assert results.results_equal(beam, sandwich.SandwichBeam())

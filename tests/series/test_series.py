@@ -66,6 +66,8 @@ def test_jacobi_constant_is_constant_along_the_series_orbit(family):
     assert np.ptp(cr3bp.jacobi_constant(low.trajectory, EARTH_MOON)) > 1e3 * np.ptp(c)
 
 
+# order 1 misses the nonlinear terms: its predicted closure error is above 1e-4 even here
+@pytest.mark.filterwarnings("ignore::orbits.plumbing.errors.SeriesWarning")
 @pytest.mark.parametrize("family", FAMILIES)
 def test_order_one_is_the_linear_orbit(mass_ratio, family):
     from test_relations import l4_jacobian_modes

@@ -130,6 +130,8 @@ def test_period_against_the_corrected_orbit_at_the_same_jacobi_constant(mu):
         assert closure(true.state, true.period, mu) < 1e-11
 
 
+# order 1 misses the nonlinear terms: its predicted closure error is above 1e-4 even here
+@pytest.mark.filterwarnings("ignore::orbits.plumbing.errors.SeriesWarning")
 def test_order_one_is_the_linear_vertical_mode(mass_ratio):
     model = build_vertical_model(mass_ratio, 1)
     tau = np.linspace(0, 2 * math.pi, 7)
