@@ -7,17 +7,23 @@ does), so ``--help`` and a cheap command never load numba or the science modules
 Contract of every command: JSON on stdout only with ``--json`` (strict: non-finite numbers
 become ``null``); warnings and progress on stderr; one line on stderr and exit status 2 for bad
 input (:class:`InputError`, the message naming the flag), 1 for a numerical failure
-(:class:`NumericalFailure`, or an overflow numpy would only have warned about), 130 for Ctrl-C;
-never a traceback.
+(:class:`NumericalFailure`, or an overflow numpy would only have warned about) or an output
+that cannot be written, 130 for Ctrl-C and 143 for SIGTERM (both leave no partial file);
+never a traceback.  Every output path of a command is checked before the work, together
+(:func:`check_outputs`); the writes follow :mod:`orbits.plumbing.files`.
 """
 
 import argparse
+import contextlib
 from dataclasses import dataclass, field
+import errno
 import importlib
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import warnings
 
 from .checks import check_number
@@ -153,7 +159,14 @@ def add_json(parser):
 
 
 def check_outputs(**paths):
-    """Refuse, before any computation, output paths that could not be written afterwards.
+    """Refuse, before any computation, output paths that could not be written afterwards or
+    that would lose data.
+
+    All the outputs of a command are checked together: each path is resolved (symlinks
+    followed) and identified by its file (device and inode, so that ``a.png``, ``./a.png``,
+    a symlink to it and a hard link of it are one file), and two options naming one file
+    are refused.  The write itself follows :mod:`orbits.plumbing.files` (regular files
+    atomically with their mode kept, special files and hard-linked files in place).
 
     Parameters
     ----------
@@ -161,31 +174,72 @@ def check_outputs(**paths):
         ``option=path`` pairs, e.g. ``csv=args.csv, plot=args.plot``; the option ``plot`` (or
         any ending in ``plot``) must also have a figure suffix matplotlib writes.
 
+    Returns
+    -------
+    dict
+        ``{option: Output}`` of the paths given (see :func:`orbits.plumbing.files.inspect_output`).
+
     Raises
     ------
     InputError
         Naming the flag: an empty path, a directory, a directory that does not exist or cannot
-        be written, a figure format that cannot be drawn.
+        be written, a write-protected file, a block device or socket, two options naming one
+        file, a figure format that cannot be drawn.
     """
     from .figures import check_figure_path
 
+    found, seen = {}, {}
     for key, path in paths.items():
         if path is None:
             continue
         option = "--" + key.replace("_", "-")
-        path = _path_text(path, option, "a file path")
-        if os.path.isdir(path):
-            raise InputError(f"{option} must be a file path, not the directory {path!r}")
-        if path.endswith(tuple(sep for sep in (os.sep, os.altsep) if sep)):
-            raise InputError(f"{option} must be a file path, not a directory name ending in "
-                             f"{path[-1]!r}, got {path!r}")
-        folder = os.path.dirname(os.path.abspath(path))
-        if not os.path.isdir(folder):
-            raise InputError(f"{option}: the directory of {path!r} does not exist")
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise InputError(f"{option}: the directory of {path!r} is not writable")
+        output = _check_output(path, option)
+        if output.identity in seen:
+            other, other_path = seen[output.identity]
+            same = (f"{other_path!r}" if other_path == output.path
+                    else f"{other_path!r} and {output.path!r} are one file")
+            raise InputError(f"{other} and {option} name the same file ({same}): each output "
+                             "needs its own path")
+        seen[output.identity] = (option, output.path)
         if key.endswith("plot"):
-            check_figure_path(path, option)
+            check_figure_path(output.path, option)
+        found[option] = output
+    return found
+
+
+def _check_output(path, option, name=None):
+    """One output path examined (:func:`orbits.plumbing.files.inspect_output`) and refused,
+    naming ``option`` (and ``name``, a file of an ``--out`` directory), when it cannot or
+    must not be written.  Returns the :class:`~orbits.plumbing.files.Output`."""
+    from . import files
+
+    path = _path_text(path, option, "a file path")
+    where = option if name is None else f"{option} {os.path.dirname(path)!r}"
+    shown = repr(path if name is None else name)
+    if os.path.isdir(path):
+        if name is not None:
+            raise InputError(f"{where}: there is a directory where the file {shown} is to be "
+                             "written")
+        raise InputError(f"{option} must be a file path, not the directory {path!r}")
+    if path.endswith(tuple(sep for sep in (os.sep, os.altsep) if sep)):
+        raise InputError(f"{option} must be a file path, not a directory name ending in "
+                         f"{path[-1]!r}, got {path!r}")
+    try:
+        output = files.inspect_output(path)
+    except OSError as exc:
+        raise InputError(f"{where}: cannot write {shown}: {exc.strerror}") from None
+    why = files.refusal(output)
+    if why:
+        raise InputError(f"{where}: cannot write {shown}: {why}")
+    if output.how == "atomic":  # a new file appears in the target's directory
+        folder = os.path.dirname(output.target)
+        if os.path.islink(path):
+            shown += f" (a link to {output.target!r})"
+        if not os.path.isdir(folder):
+            raise InputError(f"{where}: the directory of {shown} does not exist")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise InputError(f"{where}: the directory of {shown} is not writable")
+    return output
 
 
 def _path_text(path, option, what):
@@ -217,25 +271,120 @@ def check_out_dir(path, option="--out", create=True):
 
 def check_out_files(folder, names, option="--out"):
     """The paths of the files ``names`` in the output directory ``folder`` (checked with
-    :func:`check_out_dir`), refused before the work when a directory stands at one of them."""
+    :func:`check_out_dir`), each checked as :func:`check_outputs` checks one (a directory in
+    the way, a write-protected file, two names that are one file refused), before the work."""
     paths = [os.path.join(folder, name) for name in names]
+    seen = {}
     for name, path in zip(names, paths):
-        if os.path.isdir(path):
-            raise InputError(f"{option} {folder!r}: there is a directory where the file "
-                             f"{name!r} is to be written")
+        output = _check_output(path, option, name)
+        if output.identity in seen:
+            raise InputError(f"{option} {folder!r}: {seen[output.identity]!r} and {name!r} are "
+                             "one file (hard links): each product needs its own")
+        seen[output.identity] = name
     return paths
 
 
+class StdoutError(OSError):
+    """The report could not be written to stdout (closed, a broken pipe, a full disk)."""
+
+
+def _say(text):
+    """Write ``text`` on stderr; nothing when stderr itself is closed or broken (there is
+    nowhere left to say it)."""
+    try:
+        sys.stderr.write(text)
+        sys.stderr.flush()
+    except (AttributeError, OSError, ValueError):
+        pass
+
+
 def emit(report, as_json):
-    """Print the report: its warnings on stderr, then JSON (strict) or the readable lines."""
+    """Print the report: its warnings on stderr, then JSON (strict) or the readable lines,
+    flushed.
+
+    Raises
+    ------
+    StdoutError
+        stdout is closed (``sys.stdout`` None, a bad descriptor) or the write failed (a
+        broken pipe: ``errno.EPIPE``; a full disk), where ``print`` would have dropped the
+        report or left the failure to the interpreter's exit.
+    """
     for warning in report.warnings:
-        sys.stderr.write(f"warning: {warning}\n")
+        _say(f"warning: {warning}\n")
     if as_json:
         payload = dict(report.payload)
         payload.setdefault("warnings", list(report.warnings))
-        print(json.dumps(jsonable(payload), allow_nan=False))
+        text = json.dumps(jsonable(payload), allow_nan=False)
     else:
-        print("\n".join(report.lines))
+        text = "\n".join(report.lines)
+    out = sys.stdout
+    if out is None:  # fd 1 was closed when the interpreter started
+        raise StdoutError(errno.EBADF, "stdout is closed")
+    try:
+        out.write(text + "\n")
+        out.flush()
+    except (OSError, ValueError) as exc:  # ValueError: a closed file object
+        code = getattr(exc, "errno", None) or errno.EBADF
+        raise StdoutError(code, getattr(exc, "strerror", None) or "stdout is closed") \
+            from None
+
+
+def _silence_stdout():
+    """Point the descriptor of a failed stdout at /dev/null, so that the interpreter's own
+    flush at exit does not fail again with a traceback-like 'Exception ignored' message."""
+    try:
+        fd = sys.stdout.fileno()
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, fd)
+        os.close(null)
+    except (AttributeError, OSError, ValueError):
+        pass
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP received under :func:`main`: raised like Ctrl-C's KeyboardInterrupt
+    (a subclass of it), so that every clean-up of an interruption runs for it too (the
+    temporary files of a group write, a worker pool)."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: Signals :func:`main` turns into :class:`Terminated`, and what its one line says.
+TERMINATING = {signal.SIGTERM: "terminated", signal.SIGHUP: "hung up"}
+
+
+@contextlib.contextmanager
+def _terminating_signals_raise():
+    """Within the block, SIGTERM and SIGHUP raise :class:`Terminated` in this process.
+
+    Only a signal at its default action is taken over (one ignored by ``nohup`` or a caller's
+    own handler is left alone), only in the main thread (where Python runs handlers), and
+    the previous handlers are restored after the block.  A child forked meanwhile gets the
+    default action back if signalled (it has no clean-up of its own to run).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    owner = os.getpid()
+
+    def handler(signum, frame):
+        if os.getpid() != owner:
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        raise Terminated(signum)
+
+    previous = {}
+    for sig in TERMINATING:
+        if signal.getsignal(sig) == signal.SIG_DFL:
+            previous[sig] = signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
 
 
 def build_parser(prog, description, commands, selected=None):
@@ -265,11 +414,19 @@ def main(prog, description, commands, argv=None):
     """Parse ``argv``, run the chosen command and turn every failure into one line on stderr.
 
     Exit status: 0 success (or the report's status), 2 bad input, 1 numerical failure, an
-    output that could not be written or an internal error (a bug: one line naming the
-    exception; the traceback with ``L4ORBITS_TRACEBACK=1``), 130 interrupted.  The package's
-    warnings are printed as ``warning:`` lines; a numpy floating-point warning (overflow,
-    invalid value) is a numerical failure, never a warning with a file path.
+    output that could not be written (a file, or stdout: closed, full) or an internal error
+    (a bug: one line naming the exception; the traceback with ``L4ORBITS_TRACEBACK=1``), 130
+    Ctrl-C, 143 SIGTERM and 129 SIGHUP (handled like Ctrl-C: whatever was being written is
+    left as it was, no temporary file), 141 quietly for a broken pipe (``| head``: the
+    status a shell shows for a tool killed by SIGPIPE).  The package's warnings are printed
+    as ``warning:`` lines; a numpy floating-point warning (overflow, invalid value) is a
+    numerical failure, never a warning with a file path.
     """
+    with _terminating_signals_raise():
+        return _main(prog, description, commands, argv)
+
+
+def _main(prog, description, commands, argv):
     argv = list(sys.argv[1:] if argv is None else argv)
     selected = _selected(argv, commands)
     if selected is not None:
@@ -280,6 +437,8 @@ def main(prog, description, commands, argv=None):
         if not hasattr(args, "run"):
             build_parser(prog, description, commands).print_help(sys.stderr)
             return 2
+        if sys.stdout is None:  # the report would be lost: refused before the work
+            raise StdoutError(errno.EBADF, "stdout is closed")
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             warnings.simplefilter("error", RuntimeWarning)
@@ -291,35 +450,44 @@ def main(prog, description, commands, argv=None):
             report = Report(report.payload, report.lines, report.warnings + extra, report.status)
         emit(report, getattr(args, "json", False))
         return report.status
+    except Terminated as exc:
+        _say(f"{prog}: {TERMINATING[exc.signum]}\n")
+        return 128 + exc.signum
     except KeyboardInterrupt:
-        sys.stderr.write(f"{prog}: interrupted\n")
+        _say(f"{prog}: interrupted\n")
         return 130
     except InputError as exc:
-        sys.stderr.write(f"{prog}: error: {exc}\n")
+        _say(f"{prog}: error: {exc}\n")
         return 2
+    except StdoutError as exc:
+        _silence_stdout()
+        if exc.errno == errno.EPIPE:  # the reader has gone (| head): nothing to say
+            return 128 + signal.SIGPIPE
+        _say(f"{prog}: error: cannot write the report to stdout: {exc.strerror}\n")
+        return 1
     except OSError as exc:
-        sys.stderr.write(f"{prog}: error: cannot write {exc.filename or ''!r}: "
-                         f"{exc.strerror or exc}\n")
+        where = f"cannot write {exc.filename!r}: " if exc.filename else ""
+        _say(f"{prog}: error: {where}{exc.strerror or exc}\n")
         return 1
     except MemoryError:
-        sys.stderr.write(f"{prog}: numerical failure: out of memory (ask for fewer samples, "
-                         "a lower order or fewer cases)\n")
+        _say(f"{prog}: numerical failure: out of memory (ask for fewer samples, "
+             "a lower order or fewer cases)\n")
         return 1
     except (ArithmeticError, RuntimeWarning) as exc:
         # numpy's floating-point warning made an error, or Python's OverflowError: the numbers
         # left double precision
-        sys.stderr.write(f"{prog}: numerical failure: {exc} (the input is too extreme for "
-                         "double precision)\n")
+        _say(f"{prog}: numerical failure: {exc} (the input is too extreme for "
+             "double precision)\n")
         return 1
     except (NumericalFailure, ValueError) as exc:
         # a ValueError that is not an InputError comes from numpy or scipy on numbers the
         # input checks let through (a singular matrix, say): a numerical failure
-        sys.stderr.write(f"{prog}: numerical failure: {exc}\n")
+        _say(f"{prog}: numerical failure: {exc}\n")
         return 1
     except Exception as exc:  # a bug: one line, not a traceback (INTERNAL_TRACEBACK shows it)
         if os.environ.get(INTERNAL_TRACEBACK):
             raise
-        sys.stderr.write(f"{prog}: internal error (a bug, please report it with the command "
-                         f"line; set {INTERNAL_TRACEBACK}=1 for the traceback): "
-                         f"{type(exc).__name__}: {exc}\n")
+        _say(f"{prog}: internal error (a bug, please report it with the command "
+             f"line; set {INTERNAL_TRACEBACK}=1 for the traceback): "
+             f"{type(exc).__name__}: {exc}\n")
         return 1

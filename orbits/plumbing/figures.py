@@ -1,4 +1,5 @@
-"""Figures: axes on demand and atomic saving (matplotlib imported only when a figure is made).
+"""Figures: axes on demand and saving through the output layer (matplotlib imported only when a
+figure is made).
 
 Every ``plot(ax=None)`` method of the package draws on the Axes it is given, or on a new
 figure with an Agg canvas (no pyplot, no global backend switch), and returns the Axes.
@@ -16,7 +17,9 @@ FORMATS = ("png", "pdf", "svg", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp
 
 def check_figure_path(path, option="--plot"):
     """Refuse a figure path whose suffix is not a format matplotlib writes, or matplotlib
-    missing; return the format."""
+    missing; return the format.  The suffix is read from the path as given (a link named
+    ``fig.png`` draws PNG whatever its target is called; no suffix, as ``/dev/stdout``, is
+    PNG)."""
     fmt = os.path.splitext(os.fspath(path))[1].lstrip(".").lower() or "png"
     if fmt not in FORMATS:
         raise InputError(f"{option}: cannot draw a figure as {fmt!r} "
@@ -48,6 +51,7 @@ def figure_bytes(fig, path, dpi=120):
 
 
 def save_figure(fig, path, dpi=120):
-    """Render ``fig`` in the format of ``path``'s suffix and write it atomically; return the
-    path."""
+    """Render ``fig`` in the format of ``path``'s suffix and write it by the rules of
+    :mod:`orbits.plumbing.files` (a regular file atomically, its mode kept; a special file or
+    a hard-linked one in place); return the path."""
     return atomic_write_bytes(path, figure_bytes(fig, path, dpi))

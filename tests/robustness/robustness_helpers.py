@@ -76,3 +76,29 @@ def orbits_command(*args):
     """The ``orbits`` command line run by this interpreter."""
     return [sys.executable, "-c", "import sys; from orbits.cli import main; sys.exit(main())",
             *args]
+
+
+def fake_program(run, module="fake_robustness_command"):
+    """A one-command program table for :func:`orbits.plumbing.cli.main` whose command ``go``
+    (options ``--json`` and ``--csv``, ``--plot``, ``--bifurcations`` paths) runs
+    ``run(args)``."""
+    import types
+
+    from orbits.plumbing import cli
+
+    def add_arguments(p):
+        cli.add_json(p)
+        for option in ("--csv", "--plot", "--bifurcations"):
+            p.add_argument(option)
+
+    command = types.ModuleType(module)
+    command.add_arguments = add_arguments
+    command.run = run
+    sys.modules[module] = command
+    return {"go": cli.Command(module, "a test command")}
+
+
+def identity(path):
+    """(st_dev, st_ino) of ``path``, symlinks not followed: what a rename would change."""
+    st = os.lstat(path)
+    return st.st_dev, st.st_ino

@@ -1,7 +1,10 @@
-"""Signals and interrupts: SIGINT and SIGKILL during writes (``orbits data --quick`` in a
-subprocess, and a group write of large files, signalled at several moments) leave every file
-wholly old or wholly new; SIGKILL of ``orbits convergence --workers 2`` leaves no worker or
-resource-tracker process; Ctrl-C prints one line and exits 130."""
+"""Signals and interrupts: SIGINT, SIGTERM and SIGKILL during writes (``orbits data --quick``
+in a subprocess, and a group write of large files, signalled at several moments) leave every
+file wholly old or wholly new; SIGKILL of ``orbits convergence --workers 2`` leaves no worker or
+resource-tracker process; Ctrl-C prints one line and exits 130, SIGTERM (what ``timeout`` and
+batch schedulers send) one line and 143, with no temporary file left; the SIGTERM handler
+belongs to the command line only (not installed on import, restored after, an ignored SIGTERM
+left ignored)."""
 
 import glob
 import os
@@ -13,7 +16,8 @@ import time
 
 import pytest
 
-from robustness_helpers import environment, orbits_command
+from orbits.plumbing import cli, files
+from robustness_helpers import environment, fake_program, orbits_command, run_in_process
 from robustness_helpers import warm  # noqa: F401  (autouse: the subprocesses find the cache)
 
 
@@ -222,3 +226,156 @@ def test_ctrl_c_of_a_workers_run_is_one_line_and_exit_130(tmp_path):
     assert proc.returncode == 130 and _interrupted(err.decode()), err.decode()
     assert out == b"" and left == []
     assert not (tmp_path / "c.csv").exists()
+
+
+
+def test_sigterm_of_a_workers_run_is_one_line_and_exit_143(tmp_path):
+    """SIGTERM to the whole process group (as ``timeout`` and batch schedulers send it): the
+    run prints 'orbits: terminated' and exits 143; the workers end without a word and none
+    stays behind; no CSV, no temporary file."""
+    proc = _start_convergence(tmp_path)
+    pgid = os.getpgid(proc.pid)
+    os.killpg(pgid, signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    left = _wait_gone(pgid)
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert (proc.returncode, err.decode()) == (143, "orbits: terminated\n")
+    assert "Traceback" not in err.decode() and out == b"" and left == []
+    assert os.listdir(tmp_path) == []
+
+# ---- SIGTERM and SIGHUP: handled like Ctrl-C by the command line ----------------------------
+
+def _signal_self(sig):
+    def run(args):
+        if not callable(signal.getsignal(sig)):  # the default action would end the tests
+            return cli.Report({}, ["no handler"])
+        os.kill(os.getpid(), sig)
+        time.sleep(5)  # the handler raises at the next bytecode: never reached
+        return cli.Report({}, ["not interrupted"])
+    return run
+
+
+@pytest.mark.parametrize("sig, status, line", [(signal.SIGTERM, 143, "terminated"),
+                                               (signal.SIGHUP, 129, "hung up")])
+def test_sigterm_and_sighup_are_one_line_and_128_plus_the_signal(sig, status, line):
+    got = run_in_process(lambda argv: cli.main("prog", "d", fake_program(_signal_self(sig)),
+                                               argv), ["go"])
+    assert got[:3] == (status, "", f"prog: {line}\n") and got[3] < 2.0
+
+
+def test_the_sigterm_handler_is_the_command_lines_only():
+    """Importing the package installs nothing; main installs its handler for the run and
+    restores the previous one after; an ignored SIGTERM (nohup, a scheduler's choice) stays
+    ignored during the run."""
+    import orbits  # noqa: F401
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    seen = []
+
+    def run(args):
+        seen.append(signal.getsignal(signal.SIGTERM))
+        return cli.Report({}, ["done"])
+
+    assert run_in_process(lambda a: cli.main("prog", "d", fake_program(run), a), ["go"])[0] == 0
+    assert callable(seen[0]) and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    previous = signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    try:
+        assert run_in_process(lambda a: cli.main("prog", "d", fake_program(run), a),
+                              ["go"])[0] == 0
+        assert seen[1] is signal.SIG_IGN and signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def test_sigterm_in_the_middle_of_a_group_write_removes_every_temporary(tmp_path, monkeypatch):
+    """SIGTERM arrives while the second temporary file is written: exit 143, the old files
+    as they were, no temporary file."""
+    paths = [tmp_path / name for name in ("a.csv", "b.csv", "c.csv")]
+    for path in paths:
+        path.write_text("old\n")
+    real, calls = os.write, []
+
+    def write(fd, data):
+        calls.append(fd)
+        if len(calls) == 2 and callable(signal.getsignal(signal.SIGTERM)):
+            os.kill(os.getpid(), signal.SIGTERM)
+        return real(fd, data)
+
+    def run(args):
+        monkeypatch.setattr(files.os, "write", write)
+        files.atomic_write_group({path: "new\n" for path in paths})
+        return cli.Report({}, ["written"])
+
+    status, out, err, _ = run_in_process(
+        lambda a: cli.main("prog", "d", fake_program(run), a), ["go"])
+    monkeypatch.undo()
+    assert (status, out, err) == (143, "", "prog: terminated\n") and len(calls) == 2
+    assert sorted(os.listdir(tmp_path)) == ["a.csv", "b.csv", "c.csv"]
+    assert [p.read_text() for p in paths] == ["old\n"] * 3
+
+
+MAIN_GROUP_WRITE = textwrap.dedent("""
+    import sys, types
+    from orbits.plumbing import cli, files
+    folder = sys.argv[1]
+
+    def run(args):
+        big = b"new\\n" * (40 * 2**20 // 4)  # 40 MB each: the write lasts long enough to hit
+        files.atomic_write_group({f"{folder}/{n}": big for n in ("a.csv", "b.csv", "c.csv")})
+        return cli.Report({}, ["written"])
+
+    command = types.ModuleType("group_command")
+    command.add_arguments, command.run = (lambda p: None), run
+    sys.modules["group_command"] = command
+    sys.exit(cli.main("prog", "d", {"go": cli.Command("group_command", "write")}, ["go"]))
+""")
+
+
+@pytest.mark.parametrize("moment", [None, 0.05])
+def test_sigterm_during_a_group_write_of_the_command_line(moment, tmp_path):
+    """SIGTERM from outside (as ``timeout`` sends it) while a command writes three 40 MB files:
+    exit 143 with the one line, each file wholly old or wholly new, no ``.tmp-*`` left."""
+    old = {name: f"old {name}\n".encode() for name in ("a.csv", "b.csv", "c.csv")}
+    for name, data in old.items():
+        (tmp_path / name).write_bytes(data)
+    proc = subprocess.Popen([sys.executable, "-c", MAIN_GROUP_WRITE, str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=environment())
+    end = time.monotonic() + 30
+    while not glob.glob(str(tmp_path / ".tmp-*")) and proc.poll() is None \
+            and time.monotonic() < end:
+        time.sleep(0.0005)
+    if moment:
+        time.sleep(moment)
+    sent = proc.poll() is None
+    if sent:
+        proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    new = b"new\n" * (40 * 2**20 // 4)
+    contents = [(tmp_path / name).read_bytes() for name in old]
+    assert all(c in (old[name], new) for c, name in zip(contents, old))
+    assert glob.glob(str(tmp_path / ".tmp-*")) == []
+    # a signal after the last rename finds the work done (exit 0, or the default action once
+    # main has restored it)
+    if not (all(c == new for c in contents) and proc.returncode in (0, -signal.SIGTERM)):
+        assert sent and (proc.returncode, err) == (143, b"prog: terminated\n")
+
+
+@pytest.mark.slow
+def test_sigterm_during_a_large_csv_of_orbits_propagate(tmp_path):
+    """``orbits propagate --samples 1000000 --csv`` (100 MB) signalled with SIGTERM as its
+    temporary file appears: exit 143, 'orbits: terminated', the old CSV as it was, no
+    temporary file."""
+    path = tmp_path / "big.csv"
+    path.write_text("old\n")
+    proc = subprocess.Popen(orbits_command("propagate", "--state", "0.5", "0.8", "0", "0",
+                                           "--time", "1", "--samples", "1000000",
+                                           "--csv", str(path)),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=environment())
+    sent = _signal_when(proc, str(tmp_path), signal.SIGTERM, None)
+    out, err = proc.communicate(timeout=120)
+    assert glob.glob(str(tmp_path / ".tmp-*")) == []
+    if sent and path.read_text(encoding="utf-8")[:4] == "old\n":
+        assert proc.returncode == 143 and err.decode().splitlines()[-1:] == ["orbits: terminated"]
+        assert "Traceback" not in err.decode()
+    else:  # the write ended between the last look and the signal: the new file whole
+        _whole_csv(path)
