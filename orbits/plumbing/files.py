@@ -37,8 +37,8 @@ import importlib.metadata
 import os
 import signal
 import stat
+import secrets
 import sys
-import tempfile
 
 from .errors import InputError
 
@@ -229,11 +229,20 @@ def _write_temporary(output, data, pending):
     that the rename stays on one file system), flushed to disk, its name appended with the
     output to ``pending`` as soon as it exists, so that whoever catches an interruption can
     remove it."""
+    folder, suffix = os.path.dirname(output.target), os.path.splitext(output.target)[1]
     mask = _block_signals()
     try:
-        fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=os.path.splitext(output.target)[1],
-                                   dir=os.path.dirname(output.target))
-        pending.append((tmp, output))
+        # the name is recorded before the file exists: a Python-level handler of a signal that
+        # arrived before the block can still run between any two bytecodes (inside mkstemp,
+        # after its open), and the file must not outlive it
+        while True:
+            tmp = os.path.join(folder, f".tmp-{secrets.token_hex(6)}{suffix}")
+            pending.append((tmp, output))
+            try:
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
+                break
+            except FileExistsError:
+                pending.pop()
     finally:
         _restore(mask)  # a Ctrl-C that came meanwhile is raised here, the name recorded
     try:
