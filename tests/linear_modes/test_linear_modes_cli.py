@@ -2,6 +2,7 @@
 
 import csv
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -306,10 +307,14 @@ def test_unwritable_plot_targets(capsys, tmp_path, monkeypatch):
     # for whom no permission bit refuses): exit 1, one line, nothing left behind
     from orbits.plumbing import files
 
-    def refuse(*args, **kwargs):
-        raise PermissionError(13, "Permission denied", str(tmp_path / "c.png"))
+    real_open = files.os.open
 
-    monkeypatch.setattr(files.tempfile, "mkstemp", refuse)
+    def refuse(path, *args, **kwargs):
+        if os.path.basename(path).startswith(".tmp-"):  # the temporary file beside the target
+            raise PermissionError(13, "Permission denied", path)
+        return real_open(path, *args, **kwargs)
+
+    monkeypatch.setattr(files.os, "open", refuse)
     err = one_line_error(capsys, argv + [str(tmp_path / "c.png")], 1)
     assert "cannot write" in err and "Permission denied" in err
     assert list(tmp_path.iterdir()) == []
