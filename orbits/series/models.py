@@ -194,7 +194,9 @@ class SeriesModel:
         One of the figures the verdict reads (with :meth:`defect`), so not judged itself.
         """
         eps = check_positive("amplitude", amplitude)
-        return float(np.linalg.norm(self._principal_state(eps, 0.0)))
+        with np.errstate(over="ignore", invalid="ignore"):  # far past the reach: inf
+            value = float(np.linalg.norm(self._principal_state(eps, 0.0)))
+        return value if math.isfinite(value) else math.inf
 
     def _principal_state(self, eps, phase, rates=False):
         """Principal-axis states at phases tau; with ``rates`` also their d/dtau.
