@@ -37,7 +37,7 @@ _EXPORTS = {
     "PeriodicOrbit": "periodic", "Stability": "periodic", "Verification": "periodic",
     "build_model": "series.models", "SeriesOrbit": "series.verdict",
     "follow_family": "continuation", "continue_in_mass_ratio": "continuation",
-    "Family": "continuation", "FamilyMember": "continuation",
+    "Family": "continuation", "Member": "continuation",
     "convergence_sweep": "products.studies",
 }
 

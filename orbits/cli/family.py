@@ -1,31 +1,31 @@
 """``orbits family``: follow an L4 family (long, short, vertical, axial) by continuation.
 
-Planar (default for long and short): the 4-state continuation described below.  Spatial
-(``--family vertical``, ``--family axial``, or ``--spatial`` with long/short): 6-state
-members (planar families with z = 0), both nontrivial stability indices of the 6x6
-monodromy, every crossing of +1, -1 or a resonance p/q (q <= --max-resonance-order) located
-to 1e-10 in arclength and continued through (unless --stop-at names its kind); the CSV has the
-JPL catalogue layout (x, y, z, vx, vy, vz, jacobi_constant, period, stability indices, ...)
-and --bifurcations writes the located bifurcations (with the family tangent, so that a row can
-be continued with --from-bifurcation PATH:ROW, a branch point or a pitchfork).  'axial' is the
-family that emanates from the first branch point of the vertical family (found by following the
-vertical family first, :func:`orbits.continuation.axial.follow_axial_family`): it breaks the
-vertical family's z-symmetry, has none of the CR3BP's symmetries (it is not x-axis symmetric
-like the collinear points' axial families: no family about L4 can be), and ends
-('reached_family') at a symmetry-breaking pitchfork on the xz-plane-symmetric L1 halo family
-near the Moon (Earth-Moon), located on the halo family to 1e-10 in arclength and written as a
-'pitchfork (xz-plane)' row.
+One continuation for every family (:mod:`orbits.continuation.follow`): 6-state members (the
+planar long and short families with z = 0), both nontrivial stability indices of the 6x6
+monodromy (in-plane and out-of-plane for a planar family), every crossing of +1, -1 or a
+resonance p/q (q <= --max-resonance-order) located to 1e-10 in arclength.  Long and short stop
+at their first bifurcation or resonance (as ``orbits.follow_family``), at a turning point of
+the Jacobi constant (a fold, or the pitchfork where the family meets its mirror image about L5),
+after --count members or past --max-distance, and say why; --stop-at resonance continues them
+through their bifurcations instead.  The vertical and axial families are continued through
+every crossing unless --stop-at names its kind.  'axial' is the family that emanates from the
+first branch point of the vertical family (found by following the vertical family first,
+:func:`orbits.continuation.axial.follow_axial_family`): it breaks the vertical family's
+z-symmetry, has none of the CR3BP's symmetries (it is not x-axis symmetric like the collinear
+points' axial families: no family about L4 can be), and ends ('reached_family') at a
+symmetry-breaking pitchfork on the xz-plane-symmetric L1 halo family near the Moon
+(Earth-Moon), located on the halo family to 1e-10 in arclength and written as a 'pitchfork
+(xz-plane)' row.  ``--spatial`` is accepted and changes nothing (every run is 3-D).
 
 Starts from the analytic (series) orbit at small amplitude and continues by pseudo-arclength
-with a differential correction at every member.  Stops at the first bifurcation or low-order
-resonance of the monodromy (nontrivial multipliers at +1, -1 or exp(+-2 pi i p/q),
-q <= --max-resonance-order), at a turning point of the Jacobi constant, after --count members
-or past --max-distance, and says why.  Synodic barycentric frame.  The CSV (written
-atomically, '#' provenance lines) has one row per member: state, period, Jacobi constant,
-maximum distance from L4, closure error, stability index nu = (trace M - 2)/2, rotation number
-theta/2pi, the monodromy eigenvalues, and (last columns) the minimum distances to the primary
-and the secondary.  The JSON has 'stop_kind', 'stop_reason', 'resonance' [p, q], 'count' and
-'members' (eigenvalues as [re, im] pairs).
+with a differential correction at every member.  Synodic barycentric frame.  The CSV (written
+atomically, '#' provenance lines) has the JPL catalogue layout, the same columns for every
+family (x, y, z, vx, vy, vz, jacobi_constant, period, the two stability indices, ..., the
+minimum distances to the primary and the secondary; :data:`orbits.continuation.CSV_COLUMNS`);
+--bifurcations writes the located bifurcations (with the family tangent, so that a row can be
+continued with --from-bifurcation PATH:ROW, a branch point or a pitchfork).  The JSON has
+'stop_kind', 'stop_event', 'stop_reason', 'resonance' [p, q], 'count', 'members' (the CSV's
+columns as keys) and 'bifurcations'.
 
 Units: the CSV is always nondimensional (the data products' format; its provenance header says
 so and, with --units other than nd, gives the scales).  --seed-amplitude and --max-distance are
@@ -39,7 +39,10 @@ import sys
 
 from ..plumbing.errors import InputError
 from ..plumbing.cli import Report, add_json, check_outputs, finite_float, int_option
-from .common import add_mass_ratio, add_units, command_text, mass_ratio_of, system_of, units_of
+from .common import add_mass_ratio, add_units, mass_ratio_of, system_of, units_of
+
+#: The stops of the long and short families without --stop-at (those of ``follow_family``).
+PLANAR_STOP_AT = ("bifurcation", "resonance")
 
 #: Largest number of members: each costs a few corrections (about a second); 10^4 is hours.
 MAX_COUNT = 10_000
@@ -56,10 +59,12 @@ def add_arguments(p):
 
     add_mass_ratio(p)
     p.add_argument("--family", choices=SPATIAL_FAMILIES,
-                   help="long, short (planar unless --spatial), vertical or axial "
-                        "(3-D; the family from the vertical family's first branch point)")
+                   help="long, short (planar, continued as 3-D orbits with z = 0), vertical "
+                        "or axial (the family from the vertical family's first branch point)")
     p.add_argument("--spatial", action="store_true",
-                   help="continue long/short as 3-D orbits with z = 0 (out-of-plane stability)")
+                   help="accepted for compatibility, changes nothing: every family is "
+                        "continued in 3-D (long/short with z = 0, with their out-of-plane "
+                        "stability)")
     p.add_argument("--from-bifurcation", metavar="PATH:ROW",
                    help="continue the branch emanating from row ROW (0-based) of a "
                         "--bifurcations CSV written earlier (a branch point or a "
@@ -69,10 +74,11 @@ def add_arguments(p):
                         "branch point (default 1: the branch direction whose largest state "
                         "component is positive)")
     p.add_argument("--stop-at", action="append", choices=("bifurcation", "resonance", "turning"),
-                   default=None, help="3-D: end the family at this kind of event (repeatable; "
-                                      "default: resonance for long/short, none otherwise)")
+                   default=None, help="end the family at this kind of event (repeatable; "
+                                      "default: bifurcation and resonance for long/short, "
+                                      "none otherwise)")
     p.add_argument("--bifurcations", metavar="PATH",
-                   help="3-D: also write the located bifurcations to this CSV")
+                   help="also write the located bifurcations to this CSV")
     p.add_argument("--count", type=int_option("--count", low=2, high=MAX_COUNT, why="time"),
                    default=40, metavar="N",
                    help=f"maximum number of members, 2 <= N <= {MAX_COUNT} (default 40)")
@@ -96,7 +102,8 @@ def add_arguments(p):
     p.add_argument("--max-resonance-order",
                    type=int_option("--max-resonance-order", low=2, high=100,
                                    why="higher-order resonances are too dense to resolve"),
-                   default=4, metavar="Q", help="stop at resonances p/q with q <= Q (default 4)")
+                   default=4, metavar="Q", help="locate resonances p/q with q <= Q (long and "
+                                                "short stop at the first; default 4)")
     p.add_argument("--max-distance", type=finite_float("--max-distance", low=0.0, low_open=True),
                    metavar="R", help="stop after the first member reaching distance R from L4 "
                                      "(a length in --units)")
@@ -109,11 +116,10 @@ def add_arguments(p):
     add_json(p)
 
 
-#: Dimensional keys of the members' JSON (planar and spatial) -> quantity ('state': a state).
+#: Dimensional keys of the members' JSON -> quantity.
 MEMBER_QUANTITIES = {
-    "state": "state", "x": "length", "y": "length", "z": "length", "vx": "velocity",
-    "vy": "velocity", "vz": "velocity", "period": "time", "max_distance": "length",
-    "z_amplitude": "length", "min_primary_distance": "length",
+    "x": "length", "y": "length", "z": "length", "vx": "velocity", "vy": "velocity",
+    "vz": "velocity", "period": "time", "max_distance": "length", "z_amplitude": "length",
     "min_distance_primary": "length", "min_distance_secondary": "length"}
 
 
@@ -128,7 +134,7 @@ def values_in_units(record, un, quantities=MEMBER_QUANTITIES):
             if quantity is not None:
                 out[f"{key}_nd"] = None
             continue
-        out[key] = un.state_to(value) if quantity == "state" else un.to(quantity, value)
+        out[key] = un.to(quantity, value)
         out[f"{key}_nd"] = value
     return out
 
@@ -163,68 +169,30 @@ def _distance_lines(last, un, system):
 
 def _command(args, mu, seed_amplitude, max_distance):
     """The equivalent nondimensional command (the CSV's format)."""
-    return (f"orbits family --mass-ratio {mu!r} --family {args.family} --count {args.count} "
+    start = (f"--family {args.family}" if args.from_bifurcation is None
+             else f"--from-bifurcation {args.from_bifurcation}")
+    return (f"orbits family --mass-ratio {mu!r} {start} --count {args.count} "
             f"--step {args.step!r} --seed-amplitude {seed_amplitude!r} "
             f"--max-resonance-order {args.max_resonance_order}"
+            + "".join(f" --stop-at {kind}" for kind in args.stop_at or ())
+            + ("" if args.side is None else f" --side {args.side}")
             + ("" if args.max_jacobi_change is None
                else f" --max-jacobi-change {args.max_jacobi_change!r}")
             + ("" if max_distance is None else f" --max-distance {max_distance!r}")
-            + f" --csv {args.csv}" + ("" if args.plot is None else f" --plot {args.plot}"))
+            + f" --csv {args.csv}"
+            + ("" if args.bifurcations is None else f" --bifurcations {args.bifurcations}")
+            + ("" if args.plot is None else f" --plot {args.plot}"))
 
 
 def run(args):
-    from .. import continuation
-    from ..plumbing import files, figures
-
     if (args.family is None) == (args.from_bifurcation is None):
         raise InputError("give exactly one of --family and --from-bifurcation")
     _check_applicable(args)
-    if args.from_bifurcation or args.spatial or args.family in ("vertical", "axial"):
-        return run_spatial(args)
-    mu = mass_ratio_of(args, l4=True)
-    un, system = units_of(args), system_of(args)
-    amplitude, max_distance = _inputs_nd(args, un)
-    check_outputs(csv=args.csv, plot=args.plot)  # fail before the continuation, not after
-    # seed: the analytic (series) orbit, closer to the family than the linear one
-    seed = continuation.series_seed(mu, args.family, amplitude)
-    fam = continuation.follow_family(
-        mu, args.family, count=args.count, step=args.step,
-        max_jacobi_change=args.max_jacobi_change, seed_state=seed.state,
-        seed_period=seed.period, max_resonance_order=args.max_resonance_order,
-        max_distance=max_distance)
-    outputs = {args.csv: continuation.family_csv_text(
-        fam, command=_command(args, mu, amplitude, max_distance), extra=_csv_units(un))}
-    if args.plot:
-        axes = fam.plot()
-        outputs[args.plot] = figures.figure_bytes(axes[0].figure, args.plot)
-    files.atomic_write_group(outputs)  # the CSV and the plot together or not at all
-    payload = fam.to_dict()
-    payload["members"] = [values_in_units(m, un) for m in payload["members"]]
-    payload.update(frame="synodic", csv=args.csv, plot=args.plot, units=un.describe(),
-                   system=None if system is None else system.name,
-                   seed_amplitude=un.to("length", amplitude), seed_amplitude_nd=amplitude)
-    last = fam.members[-1]
-    lines = [
-        f"{args.family}-period family, mu = {mu!r}: {len(fam.members)} members written to "
-        f"{args.csv} (nondimensional)",
-        f"last member: C = {last.jacobi_constant:.12g}, T = {last.period:.12g}, "
-        f"max distance from L4 {last.max_distance:.6g}, stability index "
-        f"{last.stability_index:.9g} (nondimensional)",
-        *_distance_lines(last, un, system),
-        f"stop ({fam.stop_kind}): {fam.stop_reason}",
-    ]
-    return Report(payload, lines, tuple(f"seed: {w}" for w in seed.warnings))
+    return run_spatial(args)
 
 
 def _check_applicable(args):
     """Refuse a flag that the chosen family or mode would ignore."""
-    spatial = bool(args.from_bifurcation or args.spatial or args.family in ("vertical", "axial"))
-    if not spatial:
-        for flag, value in (("--bifurcations", args.bifurcations), ("--stop-at", args.stop_at)):
-            if value is not None:
-                raise InputError(f"{flag} applies to 3-D runs (--spatial, --family vertical or "
-                                 f"axial, --from-bifurcation); the planar {args.family} family "
-                                 "stops at its first bifurcation or resonance")
     if args.side is not None and not (args.from_bifurcation or args.family == "axial"):
         raise InputError("--side applies to --family axial and --from-bifurcation (the "
                          "direction to leave a branch point), got it with --family "
@@ -233,7 +201,7 @@ def _check_applicable(args):
 
 def _read_bifurcation(spec, mu):
     """(orbit, tangent) from ``PATH:ROW`` of a bifurcations CSV: the row's state re-corrected."""
-    from ..continuation.spatial import BIFURCATION_COLUMNS
+    from ..continuation.family import BIFURCATION_COLUMNS
     from ..periodic.correction import correct_orbit
     from ..plumbing.results import read_csv
 
@@ -276,7 +244,7 @@ def _spatial_family(args, mu, progress, start=None, seed_amplitude=None, max_dis
                              stop_at=tuple(args.stop_at or ()), family="branch", **options)
     if args.family in ("long", "short"):
         state, period = c.planar_seed(mu, args.family, seed_amplitude)
-        stop_at = ("resonance",) if args.stop_at is None else tuple(args.stop_at)
+        stop_at = PLANAR_STOP_AT if args.stop_at is None else tuple(args.stop_at)
         return c.follow_spatial_family(mu, args.family, state, period, step=args.step,
                                        stop_at=stop_at, **options)
     state, period = c.vertical_seed(mu, max(seed_amplitude, 0.01))
@@ -290,7 +258,7 @@ def _spatial_family(args, mu, progress, start=None, seed_amplitude=None, max_dis
 
 
 def run_spatial(args):
-    """The 3-D continuation of ``orbits family``."""
+    """The continuation of ``orbits family`` (every family, 3-D)."""
     from .. import continuation as c
     from ..plumbing import files, figures
 
@@ -312,8 +280,8 @@ def run_spatial(args):
     finally:
         if bar:
             bar.close()
-    command = command_text("family", args)
-    outputs = {args.csv: c.spatial_family_csv_text(fam, command=command, extra=_csv_units(un))}
+    command = _command(args, mu, amplitude, max_distance)
+    outputs = {args.csv: c.family_csv_text(fam, command=command, extra=_csv_units(un))}
     if args.bifurcations:
         outputs[args.bifurcations] = c.bifurcations_csv_text(fam, command=command,
                                                              extra=_csv_units(un))
@@ -330,8 +298,8 @@ def run_spatial(args):
                    system=None if system is None else system.name,
                    seed_amplitude=un.to("length", amplitude), seed_amplitude_nd=amplitude)
     last = fam.members[-1]
-    lines = [f"{fam.family} family (3-D), mu = {mu!r}: {len(fam.members)} members written to "
-             f"{args.csv}",
+    lines = [f"{fam.family} family, mu = {mu!r}: {len(fam.members)} members written to "
+             f"{args.csv} (nondimensional)",
              f"last member: C = {last.jacobi_constant:.12g}, T = {last.period:.12g}, "
              f"z amplitude {last.z_amplitude:.6g}, indices {last.indices[0]:.9g}, "
              f"{last.indices[1]:.9g} (nondimensional)",

@@ -5,7 +5,7 @@ The axial family of L4
 Reached by branch switching: the vertical family of L4 (V4) is followed from its series orbit
 to its first branch point (a nontrivial multiplier pair through +1; Earth-Moon: z amplitude
 0.88107, C = 1.940149, T = 6.296598), and the family that emanates there along the new null
-vector of ``M - I`` (:func:`.spatial_follow.switch_branch`) is the axial family.  It is the
+vector of ``M - I`` (:func:`.follow.switch_branch`) is the axial family.  It is the
 only family through that point other than V4 (the null space of the bordered periodicity
 Jacobian is two-dimensional there: V4's tangent and one new direction).
 
@@ -40,7 +40,7 @@ Reversible families
 :func:`follow_reversible_family` follows the family of G-symmetric orbits (G the xz-plane or the
 x-axis reflection with time reversal) through a given orbit, e.g. the halo family through the
 pitchfork, with the half-period shooting of :mod:`orbits.periodic.reversible` and the same
-stability, bifurcation location and stops as :func:`.spatial_follow.follow_spatial_family`
+stability, bifurcation location and stops as :func:`.follow.follow_spatial_family`
 (+1 crossings are classified as 'pitchfork (G)' or 'branch point (G-symmetric)'), and stops
 where the family reaches the plane ('reached_family', :func:`.reach.plane_stop`: the planar
 orbit where the out-of-plane index is +1, located on the planar family and named by the
@@ -54,7 +54,7 @@ from ..periodic.correction import correct_orbit
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from . import arclength
-from .spatial_follow import follow_spatial_family, switch_branch, vertical_seed
+from .follow import follow_spatial_family, switch_branch, vertical_seed
 
 #: Defaults of the vertical family run that finds the branch point (as ``orbits data``).
 VERTICAL_SEED_AMPLITUDE = 0.05
@@ -81,12 +81,12 @@ def follow_axial_family(mass_ratio, count=700, step=0.02, side=1, progress=None,
     vertical_step, vertical_count : float, int
         Step and largest member count of the vertical family run up to its branch point.
     **options
-        Passed to :func:`.spatial_follow.follow_spatial_family` (max_resonance_order, stop_at,
+        Passed to :func:`.follow.follow_spatial_family` (max_resonance_order, stop_at,
         reach_family=False to continue through the pitchfork, ...).
 
     Returns
     -------
-    SpatialFamily
+    Family
         Labelled 'axial'; its ``parameters`` record the branch point, its ``bifurcations`` the
         crossings along it and, at a 'reached_family' stop on a reversible family, the
         'pitchfork (xz-plane)' or 'pitchfork (x-axis)' row.
@@ -127,19 +127,19 @@ def follow_reversible_family(state, period, mass_ratio, symmetry, count=60, step
     mass_ratio : float
     symmetry : {'xz-plane', 'x-axis'}
     count, step : int, float
-        As in :func:`.spatial_follow.follow_spatial_family`.
+        As in :func:`.follow.follow_spatial_family`.
     direction : {1, -1}
         Which way along the family (1: the tangent with a positive period component).
     family : str, optional
         Label (default 'symmetric about the SYMMETRY').
     **options
-        Passed to :func:`.spatial_follow.follow_spatial_family`; ``reach_family`` (default
+        Passed to :func:`.follow.follow_spatial_family`; ``reach_family`` (default
         True) ends the family where it crosses the plane (z = 0), at a planar orbit whose
         out-of-plane multipliers are at +1 ('reached_family', :func:`.reach.plane_stop`).
 
     Returns
     -------
-    SpatialFamily
+    Family
     """
     check_reversing(symmetry)
     checks.check_positive("period", period)

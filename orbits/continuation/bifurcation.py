@@ -1,5 +1,6 @@
-"""Bifurcations along a family: critical values, step checks, branch switching (the tangent,
-the corrector step and the locator are :mod:`.arclength`'s).
+"""Bifurcations along a family: branch switching and the kind of a +1 crossing (the critical
+values and the step check are in :mod:`.events`; the tangent, the corrector step and the
+locator in :mod:`.arclength`).
 
 Critical values
 ---------------
@@ -21,7 +22,6 @@ the branch is predicted along it and corrected with the general (non-symmetric) 
 """
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -29,31 +29,10 @@ from ..periodic.reversible import fixed_set_distance
 from ..periodic.symmetric import image_distance, symmetry_error
 from ..plumbing.errors import NumericalFailure
 from .arclength import corrector_step, system_matrix, unknowns
-from .events import GAP_FRACTION, MAX_INDEX_CHANGE, TOUCH_DISTANCE, resonance_values
 
 #: A first branch member closer than this (relative half-period error) to z-symmetric has
 #: fallen back onto the z-symmetric family it left.
 SYMMETRY_REACHED = 1e-8
-
-
-def kind_of(critical):
-    """'branch point' (+1), 'period doubling' (-1) or 'resonance p/q'."""
-    if critical.q == 1:
-        return "branch point"
-    if critical.q == 2:
-        return "period doubling"
-    return f"resonance {critical.p}/{critical.q}"
-
-
-def crossings(indices_old, indices_new, max_order):
-    """The critical values crossed by each index component between two members:
-    list of (distance from the old value, component, Critical), nearest first."""
-    out = []
-    for j, (a, b) in enumerate(zip(indices_old, indices_new)):
-        for c in resonance_values(max_order):
-            if (a - c.value) * (b - c.value) < 0.0:
-                out.append((abs(a - c.value), j, c))
-    return sorted(out, key=lambda item: item[0])
 
 
 def off_family(orbit, new, ds, component):
@@ -96,41 +75,6 @@ def branch_direction(orbit, family_tangent):
 def first_branch_member(orbit, direction, ds, settings):
     """Predict ``z + ds v`` and correct with the general corrector along ``v``."""
     return corrector_step(orbit, direction, ds, dataclasses.replace(settings, symmetric=False))
-
-
-# -- step checks of the spatial follower ------------------------------------------------
-
-def index_problem(critical, last_step=0.0):
-    """A step check refusing a change of a stability index larger than MAX_INDEX_CHANGE (or
-    half its distance to the nearest of the ``critical`` values), unless the step crosses one;
-    for |index| > 2 a relative change suffices.
-
-    A step below ``last_step`` (the last one the step controller tries before it gives up) is
-    not held back at all (the neighbourhood check still applies): an index moving at a rate
-    above about ``TOUCH_DISTANCE / last_step`` near a critical value (one it has just crossed,
-    or one it approaches) would otherwise be limited to half its tiny gap, and one changing
-    as a square root (at a Krein collision of the two pairs) by more than MAX_INDEX_CHANGE
-    in any step; either way the steps would fall below the smallest (the Earth-Moon L1 halo
-    family: at its fold C = 2.997843, near its 1/4 resonance and at the Krein collision at
-    C = 2.940684).  A crossing such a step makes is still located; a close approach within it
-    goes unresolved."""
-    values = [c.value for c in critical]
-
-    def problem(old, new, ds):
-        for a, b in zip(old.stability.indices, new.stability.indices):
-            # a critical value the member sits on (a located crossing) does not hold it back
-            gap = min((abs(a - v) for v in values
-                       if abs(a - v) > TOUCH_DISTANCE), default=1.0)
-            crosses = any((a - v) * (b - v) < 0.0 for v in values)
-            allowed = max(min(MAX_INDEX_CHANGE, GAP_FRACTION * gap), TOUCH_DISTANCE)
-            if ds < last_step:
-                allowed = math.inf
-            if abs(a) > 2.0:  # far from every critical value: a relative change suffices
-                allowed = max(allowed, MAX_INDEX_CHANGE * abs(a))
-            if not crosses and abs(b - a) > allowed:
-                return f"stability index changed by {abs(b - a):.3g}"
-        return None
-    return problem
 
 
 def reversible_kind(orbit, tau, symmetry):

@@ -1,331 +1,381 @@
-"""The results of a family continuation: :class:`FamilyMember`, :class:`Family` (with the
-result protocol: ``to_dict()``, ``plot(ax=None)``, ``csv_text()``) and the family CSV.
+"""The results of a family continuation, one schema for planar and spatial runs:
+:class:`Member`, :class:`Bifurcation`, :class:`Family` (``to_dict()``, ``plot(ax=None)``,
+``csv_text()``), and the CSV in the layout of JPL's three-body periodic-orbit catalogue.
 
-Synodic barycentric frame, nondimensional (see :mod:`orbits.model.cr3bp`): states (x, y, vx, vy),
-L4 at (1/2 - mu, sqrt(3)/2), times in synodic units (2 pi per revolution of the primaries).
+Synodic barycentric frame, nondimensional (see :mod:`orbits.model.spatial`): states (x, y, z,
+vx, vy, vz) (a planar family has z = vz = 0), L4 at (1/2 - mu, sqrt(3)/2, 0), times in synodic
+units.
+
+CSV layout
+----------
+JPL's catalogue (``ssd-api.jpl.nasa.gov/periodic_orbits.api``) lists per orbit
+``x, y, z, vx, vy, vz, jacobi, period, stability``; here ``stability_index_1/2`` are the two
+nontrivial indices ``nu = (l + 1/l) / 2`` (JPL reports one stability number, the largest
+``(|l| + 1/|l|) / 2``; both are given here, with the in-plane/out-of-plane labels where defined),
+followed by this package's diagnostics.  Bifurcations are a second table
+(:func:`bifurcations_csv_text`).
 """
 
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
-from ..model import cr3bp
+from .. import integrate
+from ..model import spatial
+from ..periodic.shooting import symmetric_of
 from ..plumbing import files
 from ..plumbing.results import Result, csv_text, jsonable
+from .events import event_of
 
-#: Samples per orbit for the maximum distance from L4.
-DISTANCE_SAMPLES = 401
-#: Points per drawn orbit in :meth:`Family.plot`.
-PLOT_SAMPLES = 400
+#: Samples per orbit for the distances and the z amplitude.
+SAMPLES = 401
 
-#: Columns of the family CSV, one row per member.
-CSV_COLUMNS = ("index", "x", "y", "vx", "vy", "period", "jacobi_constant", "max_distance",
-               "closure_error", "stability_index", "rotation_number",
-               "eig1_re", "eig1_im", "eig2_re", "eig2_im", "eig3_re", "eig3_im", "eig4_re",
-               "eig4_im", "iterations", "arclength", "min_distance_primary",
-               "min_distance_secondary")
-
-
-def _sampled_orbit(state, period, mass_ratio, samples, rtol, atol):
-    """(times, states) of one period sampled ``samples`` times, both ends included."""
-    from .. import integrate
-
-    times = np.linspace(0.0, period, samples)
-    traj = np.asarray(integrate.propagate(state, period, mass_ratio, rtol=rtol, atol=atol,
-                                          times=times).trajectory)
-    return times, traj
+#: Columns of the family CSV (one row per member) and keys of a member's JSON, the same for
+#: every family: JPL's layout first, then this package's diagnostics.
+CSV_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "jacobi_constant", "period",
+               "stability_index_1", "stability_index_2", "complex_quadruplet",
+               "in_plane_index", "out_of_plane_index", "z_amplitude", "max_distance",
+               "closure_error", "symmetric", "iterations", "arclength",
+               "min_distance_primary", "min_distance_secondary")
+BIFURCATION_COLUMNS = ("member", "kind", "p", "q", "component", "stability_index",
+                       "arclength", "bracket", "x", "y", "z", "vx", "vy", "vz",
+                       "jacobi_constant", "period", "z_amplitude",
+                       *(f"tangent_{k}" for k in range(7)), "symmetric", "event")
 
 
-def max_distance_from_l4(state, period, mass_ratio, samples=DISTANCE_SAMPLES, rtol=1e-12,
-                         atol=1e-12):
-    """Maximum synodic-plane distance from L4 along one period (sampled ``samples`` times,
-    both ends included), nondimensional."""
-    _, traj = _sampled_orbit(state, period, mass_ratio, samples, rtol, atol)
-    return float(np.max(np.linalg.norm(traj[:, :2] - cr3bp.l4_position(mass_ratio), axis=1)))
+def symmetry_label(symmetric):
+    """The ``symmetric`` CSV field: True/False (z -> -z half-period symmetry or none), or the
+    name of a reversing symmetry ('xz-plane', 'x-axis')."""
+    return symmetric if isinstance(symmetric, str) else bool(symmetric)
 
 
-def orbit_distances(state, period, mass_ratio, samples=DISTANCE_SAMPLES, rtol=1e-12,
-                    atol=1e-12):
-    """(max distance from L4, min distance from the primary, min distance from the secondary)
-    along one period of a planar orbit, nondimensional, from one integration.
-
-    The maximum is over the ``samples`` samples (as :func:`max_distance_from_l4`); the minima
-    are refined between samples on the cubic Hermite interpolant of the sampled states
-    (:func:`orbits.model.systems.closest_approach`), the distances to the body centres at
-    (-mu, 0) and (1 - mu, 0).
-    """
+def orbit_geometry(state, period, mass_ratio):
+    """(z amplitude max |z|, max distance from L4, min distance from the primary, min distance
+    from the secondary) over one period, from one
+    integration sampled :data:`SAMPLES` times; the minima are refined between samples on the
+    cubic Hermite interpolant of the states (:func:`orbits.model.systems.closest_approach`)."""
     from ..model.systems import closest_approach
 
-    times, traj = _sampled_orbit(state, period, mass_ratio, samples, rtol, atol)
-    far = float(np.max(np.linalg.norm(traj[:, :2] - cr3bp.l4_position(mass_ratio), axis=1)))
+    times = np.linspace(0.0, period, SAMPLES)
+    traj = np.asarray(integrate.propagate(state, period, mass_ratio, times=times).trajectory)
+    pos = traj[:, :3]
+    l4 = spatial.l4_state(mass_ratio)[:3]
     near = closest_approach(traj, mass_ratio, times=times)
-    return far, near.distance_primary, near.distance_secondary
+    d1, d2 = near.distance_primary, near.distance_secondary
+    return (float(np.max(np.abs(pos[:, 2]))), float(np.max(np.linalg.norm(pos - l4, axis=1))),
+            d1, d2)
 
 
 @dataclass(frozen=True)
-class FamilyMember(Result):
-    """One corrected member of a family (synodic barycentric frame, nondimensional).
+class Member(Result):
+    """One member of a family, planar or spatial (synodic, nondimensional; a planar member has
+    z = vz = 0).
 
     Attributes
     ----------
-    state : ndarray (4,)
-        Initial state (x, y, vx, vy).
-    period : float
-        Period (synodic time units).
-    jacobi_constant : float
-    max_distance : float
-        Maximum distance of the orbit from L4 in the synodic plane (from 401 samples per period).
+    state : ndarray (6,)
+        (x, y, z, vx, vy, vz).
+    period, jacobi_constant : float
+    indices : ndarray (2,)
+        The nontrivial stability indices ``nu = (l + 1/l) / 2``, ascending (real parts if
+        ``complex_quadruplet``).
+    complex_quadruplet : bool
+    in_plane_index, out_of_plane_index : float
+        Labelled indices (NaN where the split is not defined, see
+        :func:`orbits.periodic.spatial_stability.spatial_stability`); for a planar orbit the
+        in-plane index is ``(trace M_xy - 2) / 2`` of the 4x4 in-plane block, the index of a
+        planar continuation, and the out-of-plane one that of the (z, vz) block.
+    z_amplitude, max_distance : float
+        ``max |z|`` and the largest distance from L4 (over :data:`SAMPLES` samples).
     closure_error : float
-        ``|X(T) - X0| / |X0 - X_L4|``.
-    monodromy_eigenvalues : ndarray (4,) complex
-        Ordered by distance from 1 (trivial pair first).
-    stability_index : float
-        ``nu = (trace M - 2) / 2``; stable for ``|nu| < 1``.
-    rotation_number : float
-        ``theta / 2 pi`` of the nontrivial pair ``exp(+-i theta)`` in [0, 1/2]; NaN off the unit
-        circle.
+        ``|X(T) - X0| / |X0 - X_L4|`` over the full period.
+    symmetric : bool or str
+        Corrected with the half-period z-symmetry, or the name of the reversing symmetry it
+        was corrected with ('xz-plane', 'x-axis').
     iterations : int
-        Gauss-Newton updates of this member's correction.
     arclength : float
-        Pseudo-arclength from the first member in (X0, T) space.
+        From the first member, in (X0, T).
     min_distance_primary, min_distance_secondary : float
-        Minimum distance of the orbit from the centre of the primary (at (-mu, 0)) and of the
-        secondary (at (1 - mu, 0)) over one period (the 401 samples refined between samples,
-        see :func:`orbit_distances`).
+        The smallest distance from the centre of the primary (-mu, 0, 0) and of the secondary
+        (1 - mu, 0, 0) over one period (the samples refined between samples, see
+        :func:`orbit_geometry`); :attr:`min_distance` is the smaller of the two.
     """
 
     state: np.ndarray
     period: float
     jacobi_constant: float
+    indices: np.ndarray
+    complex_quadruplet: bool
+    in_plane_index: float
+    out_of_plane_index: float
+    z_amplitude: float
     max_distance: float
     closure_error: float
-    monodromy_eigenvalues: np.ndarray
-    stability_index: float
-    rotation_number: float
+    symmetric: bool
     iterations: int
     arclength: float
     min_distance_primary: float
     min_distance_secondary: float
 
     @classmethod
-    def from_orbit(cls, orbit, arclength, rtol=1e-12, atol=1e-12):
-        """The member of a corrected :class:`orbits.periodic.PeriodicOrbit` (its distances
-        from L4 and the primaries from one integration with ``rtol``, ``atol``)."""
+    def from_orbit(cls, orbit, arclength):
+        """The member of a corrected 6-state :class:`orbits.periodic.PeriodicOrbit`."""
         st = orbit.stability
-        far, near1, near2 = orbit_distances(orbit.state, orbit.period, orbit.mass_ratio,
-                                            rtol=rtol, atol=atol)
-        return cls(
-            state=orbit.state, period=orbit.period, jacobi_constant=orbit.jacobi_constant,
-            max_distance=far, min_distance_primary=near1, min_distance_secondary=near2,
-            closure_error=orbit.closure_error, monodromy_eigenvalues=orbit.monodromy_eigenvalues,
-            stability_index=st.index, rotation_number=st.rotation_number,
-            iterations=orbit.iterations, arclength=arclength)
+        z_amplitude, far, near1, near2 = orbit_geometry(orbit.state, orbit.period,
+                                                        orbit.mass_ratio)
+        return cls(orbit.state, orbit.period, orbit.jacobi_constant, st.indices,
+                   st.complex_quadruplet, st.in_plane_index, st.out_of_plane_index,
+                   z_amplitude, far, orbit.closure_error, symmetric_of(orbit.shooting),
+                   orbit.iterations, arclength, near1, near2)
+
+    @property
+    def min_distance(self):
+        """The smallest distance from either primary's centre."""
+        return min(self.min_distance_primary, self.min_distance_secondary)
+
+    @property
+    def rotation_number(self):
+        """``theta / 2 pi`` in [0, 1/2] of the in-plane pair ``exp(+-i theta)``
+        (``cos theta`` = the in-plane index); NaN off the unit circle or where the in-plane
+        index is not defined."""
+        nu = self.in_plane_index
+        return math.acos(nu) / (2.0 * math.pi) if abs(nu) <= 1.0 else math.nan
 
     def to_dict(self):
-        """The member as JSON data (the keys of ``orbits family --json``; eigenvalues as
-        ``[re, im]``, a NaN rotation number as ``None``)."""
-        return jsonable({
-            "state": self.state, "period": self.period,
-            "jacobi_constant": self.jacobi_constant, "max_distance": self.max_distance,
-            "closure_error": self.closure_error, "stability_index": self.stability_index,
-            "rotation_number": self.rotation_number,
-            "monodromy_eigenvalues": self.monodromy_eigenvalues, "iterations": self.iterations,
-            "min_distance_primary": self.min_distance_primary,
-            "min_distance_secondary": self.min_distance_secondary,
-        })
+        """JSON data: the keys :data:`CSV_COLUMNS` (the same for every family)."""
+        return jsonable(dict(zip(CSV_COLUMNS, self.csv_row())))
 
-    def csv_row(self, index):
-        """The member's CSV row (values in :data:`CSV_COLUMNS` order)."""
-        eig = [part for value in self.monodromy_eigenvalues for part in (value.real, value.imag)]
-        return [index, *(float(v) for v in self.state), self.period, self.jacobi_constant,
-                self.max_distance, self.closure_error, self.stability_index,
-                self.rotation_number, *(float(v) for v in eig), int(self.iterations),
+    def csv_row(self):
+        # the order of CSV_COLUMNS: state, jacobi_constant, period, ...
+        return [*map(float, self.state), self.jacobi_constant, self.period,
+                *map(float, self.indices), bool(self.complex_quadruplet), self.in_plane_index,
+                self.out_of_plane_index, self.z_amplitude, self.max_distance,
+                self.closure_error, symmetry_label(self.symmetric), int(self.iterations),
                 float(self.arclength), self.min_distance_primary, self.min_distance_secondary]
 
 
 @dataclass(frozen=True)
+class Bifurcation(Result):
+    """A located crossing of a critical value by a stability index.
+
+    Attributes
+    ----------
+    kind : str
+        'branch point' (multiplier +1), 'period doubling' (-1) or 'resonance p/q'.
+    p, q : int
+        The crossed ``theta / 2 pi = p / q``.
+    component : int
+        Which of the (ascending) indices crossed.
+    member : Member
+        The located orbit.
+    index_before : int
+        Number of family members before it.
+    bracket : float
+        Final arclength bracket of the location.
+    tangent : ndarray (7,)
+        The family's tangent there (needed for branch switching).
+
+    ``event`` is the kind, machine-readable (:data:`orbits.continuation.events.EVENTS`).
+    """
+
+    kind: str
+    p: int
+    q: int
+    component: int
+    member: Member
+    index_before: int
+    bracket: float
+    tangent: np.ndarray = field(repr=False, default=None)
+    orbit: object = field(repr=False, default=None, compare=False)
+
+    @property
+    def event(self):
+        """'branch-point', 'pitchfork', 'fold', 'period-doubling' or 'resonance p/q'."""
+        return event_of(self.kind)
+
+    def to_dict(self):
+        return jsonable({"kind": self.kind, "event": self.event, "p": self.p, "q": self.q,
+                         "component": self.component, "member": self.member.to_dict(),
+                         "index_before": self.index_before, "bracket": self.bracket})
+
+    def csv_row(self):
+        m = self.member
+        return [self.index_before, self.kind, self.p, self.q, self.component,
+                float(m.indices[self.component]), m.arclength, self.bracket,
+                *map(float, m.state), m.jacobi_constant, m.period, m.z_amplitude,
+                *map(float, self.tangent), symmetry_label(m.symmetric), self.event]
+
+
+@dataclass(frozen=True)
 class Family(Result):
-    """A family of periodic orbits followed from near L4.
+    """A family of periodic orbits about L4 followed by pseudo-arclength continuation (planar
+    families as 6-states with z = vz = 0).
 
     Attributes
     ----------
     mass_ratio : float
-    family : {'long', 'short'}
-    members : tuple of FamilyMember
-        In continuation order; with a bifurcation or resonance stop the last member is the
-        located crossing.
-    stop_kind : str
-        One of :data:`orbits.continuation.STOP_KINDS`.
-    stop_reason : str
-        A sentence saying why the continuation ended.
-    resonance : tuple (p, q) or None
-        For ``stop_kind`` 'bifurcation' or 'resonance', the crossed ``theta / 2 pi = p / q``
-        (``(0, 1)`` for the multiplier +1, ``(1, 2)`` for -1).
+    family : str
+        'long', 'short', 'vertical', 'axial' or another branch label.
+    members : tuple of Member
+        In continuation order; a located stop (bifurcation, turning point, reached family) is
+        the last member.
+    bifurcations : tuple of Bifurcation
+        Located crossings, in continuation order (the family is continued through them).
+    stop_kind, stop_reason : str
+        One of :data:`orbits.continuation.events.STOP_KINDS` and a sentence.
     parameters : dict
-        The continuation parameters (for provenance).
     warnings : tuple of str
-        What went wrong on the way (also issued as
-        :class:`orbits.plumbing.errors.ContinuationWarning`): a 'failure' stop.
+    reached_family : str
+        With stop_kind 'reached_family': the family the branch reached (else '').
     stop_event : str
-        The ending, machine-readable (:data:`orbits.continuation.events.EVENTS`): 'fold',
-        'pitchfork', 'branch-point', 'period-doubling', 'resonance p/q', 'max-distance',
-        'count', 'failure'.
+        The ending, machine-readable (:data:`orbits.continuation.events.EVENTS`).
     """
 
     mass_ratio: float
     family: str
     members: tuple
+    bifurcations: tuple
     stop_kind: str
     stop_reason: str
-    resonance: tuple = None
     parameters: dict = field(default_factory=dict)
     warnings: tuple = ()
+    reached_family: str = ""
     stop_event: str = ""
+
+    def column(self, name):
+        """Array of a member field (or property) across the family."""
+        return np.array([getattr(m, name) for m in self.members])
+
+    @property
+    def resonance(self):
+        """For ``stop_kind`` 'bifurcation' or 'resonance': the crossed ``theta / 2 pi = (p,
+        q)`` of the located last bifurcation (``(0, 1)`` for +1, ``(1, 2)`` for -1); else
+        None."""
+        if self.stop_kind in ("bifurcation", "resonance") and self.bifurcations:
+            return (self.bifurcations[-1].p, self.bifurcations[-1].q)
+        return None
 
     @property
     def states(self):
-        """Initial states, shape (n, 4)."""
-        return np.array([m.state for m in self.members])
+        """Initial states, shape (n, 6)."""
+        return self.column("state")
 
     @property
     def periods(self):
-        return np.array([m.period for m in self.members])
+        return self.column("period")
 
     @property
     def jacobi_constants(self):
-        return np.array([m.jacobi_constant for m in self.members])
+        return self.column("jacobi_constant")
 
     @property
     def max_distances(self):
-        return np.array([m.max_distance for m in self.members])
-
-    @property
-    def stability_indices(self):
-        return np.array([m.stability_index for m in self.members])
+        return self.column("max_distance")
 
     @property
     def rotation_numbers(self):
-        return np.array([m.rotation_number for m in self.members])
+        """In-plane rotation numbers (see :attr:`Member.rotation_number`)."""
+        return self.column("rotation_number")
 
     def to_dict(self):
-        """JSON data: mass_ratio, family, count, stop_kind, stop_event, stop_reason, resonance
-        ([p, q] or None) and members (see :meth:`FamilyMember.to_dict`)."""
-        return {
-            "mass_ratio": float(self.mass_ratio),
-            "family": self.family,
-            "count": len(self.members),
-            "stop_kind": self.stop_kind,
-            "stop_event": self.stop_event,
-            "stop_reason": self.stop_reason,
-            "resonance": list(self.resonance) if self.resonance else None,
-            "members": [m.to_dict() for m in self.members],
-        }
+        """JSON data, the same keys for every family: mass_ratio, family, count, stop_kind,
+        stop_event, stop_reason, resonance ([p, q] or None), reached_family, members (keys
+        :data:`CSV_COLUMNS`), bifurcations, warnings."""
+        return jsonable({"mass_ratio": self.mass_ratio, "family": self.family,
+                         "count": len(self.members), "stop_kind": self.stop_kind,
+                         "stop_event": self.stop_event, "stop_reason": self.stop_reason,
+                         "resonance": list(self.resonance) if self.resonance else None,
+                         "reached_family": self.reached_family,
+                         "members": [m.to_dict() for m in self.members],
+                         "bifurcations": [b.to_dict() for b in self.bifurcations],
+                         "warnings": list(self.warnings)})
 
     def csv_text(self, command=None):
-        """The CSV text: see :func:`family_csv_text`."""
         return family_csv_text(self, command)
 
-    def plot(self, ax=None, samples=PLOT_SAMPLES):
-        """Draw the family: the members in the synodic plane around L4, and the period
-        against the Jacobi constant (the last member marked with the stop kind).
-
-        Parameters
-        ----------
-        ax : pair of matplotlib Axes, optional
-            (orbits, period-Jacobi) panels; default a new figure with two panels side by side.
-        samples : int
-            Points per drawn orbit (each member is integrated over one period).
-
-        Returns
-        -------
-        ndarray of 2 Axes
-        """
-        from .. import integrate
+    def plot(self, ax=None, samples=300):
+        """Three panels: the members (x-y and x-z projections overlaid as 3-D in an x-y panel
+        and an x-z panel) and the stability indices against the Jacobi constant, bifurcation
+        points marked.  Returns the array of 3 Axes."""
         from ..plumbing.figures import new_axes
 
-        if ax is None:
-            axes = new_axes(2, figsize=(11.0, 5.0))
-        else:
-            axes = np.asarray(ax, dtype=object).ravel()
-            if axes.size != 2:
-                from ..plumbing.errors import InputError
-                raise InputError(f"ax must be a pair of Axes (orbits, period against Jacobi "
-                                 f"constant), got {axes.size}")
-        ax_orb, ax_tc = axes
+        axes = new_axes(3, figsize=(15.0, 4.8)) if ax is None else \
+            np.asarray(ax, dtype=object).ravel()
+        if axes.size != 3:
+            from ..plumbing.errors import InputError
+            raise InputError(f"ax must be three Axes (x-y, x-z, indices against the Jacobi "
+                             f"constant), got {axes.size}")
+        ax_xy, ax_xz, ax_nu = axes
         mu = self.mass_ratio
         n = len(self.members)
-        for k, member in enumerate(self.members):
-            shade = k / max(n - 1, 1)  # blue (first) to red (last)
-            times = np.linspace(0.0, member.period, samples)
-            traj = np.asarray(integrate.propagate(member.state, member.period, mu,
-                                                  times=times).trajectory)
-            ax_orb.plot(traj[:, 0], traj[:, 1], color=(0.1 + 0.8 * shade, 0.2, 0.9 - 0.8 * shade),
-                        lw=0.8)
-        ax_orb.plot(*cr3bp.l4_position(mu), "k+", ms=10, label="L4")
-        ax_orb.plot(-mu, 0.0, "o", color="tab:blue", ms=6, label="primary")
-        ax_orb.plot(1.0 - mu, 0.0, "o", color="tab:gray", ms=4, label="secondary")
-        ax_orb.set_aspect("equal", adjustable="datalim")
-        ax_orb.set_xlabel("x (synodic)")
-        ax_orb.set_ylabel("y (synodic)")
-        ax_orb.set_title(f"{self.family}-period family about L4, mu = {mu:.6g}")
-        ax_orb.legend(loc="best", fontsize=8)
-
-        ax_tc.plot(self.jacobi_constants, self.periods, ".-", color="tab:blue")
-        ax_tc.plot(self.jacobi_constants[-1], self.periods[-1], "o", mfc="none",
-                   color="tab:red", label=f"stop: {self.stop_kind}")
-        ax_tc.set_xlabel("Jacobi constant C")
-        ax_tc.set_ylabel("period T (synodic time units)")
-        ax_tc.set_title("period against Jacobi constant")
-        ax_tc.legend(loc="best", fontsize=8)
+        for k, m in enumerate(self.members[:: max(1, n // 40)]):
+            times = np.linspace(0.0, m.period, samples)
+            traj = integrate.propagate(m.state, m.period, mu, times=times).trajectory
+            shade = k / max(n // max(1, n // 40) - 1, 1)
+            color = (0.1 + 0.8 * min(shade, 1.0), 0.2, 0.9 - 0.8 * min(shade, 1.0))
+            ax_xy.plot(traj[:, 0], traj[:, 1], color=color, lw=0.6)
+            ax_xz.plot(traj[:, 0], traj[:, 2], color=color, lw=0.6)
+        l4 = spatial.l4_state(mu)
+        for a, j in ((ax_xy, 1), (ax_xz, 2)):
+            a.plot(l4[0], l4[j], "k+", ms=10, label="L4")
+            a.plot(-mu, 0.0, "o", color="tab:blue", ms=6, label="primary")
+            a.plot(1.0 - mu, 0.0, "o", color="tab:gray", ms=4, label="secondary")
+            a.set_xlabel("x (synodic)")
+            a.set_ylabel("yz"[j - 1] + " (synodic)")
+            a.set_aspect("equal", adjustable="datalim")
+        ax_xy.set_title(f"{self.family} family about L4, mu = {mu:.6g}")
+        ax_xy.legend(loc="best", fontsize=7)
+        c = self.column("jacobi_constant")
+        nu = self.column("indices")
+        ax_nu.plot(c, nu[:, 0], ".-", ms=3, label="index 1")
+        ax_nu.plot(c, nu[:, 1], ".-", ms=3, label="index 2")
+        for b in self.bifurcations:
+            ax_nu.plot(b.member.jacobi_constant, b.member.indices[b.component], "o", mfc="none",
+                       color="tab:red")
+            ax_nu.annotate(b.kind, (b.member.jacobi_constant, b.member.indices[b.component]),
+                           fontsize=7)
+        ax_nu.axhline(1.0, color="0.6", lw=0.6)
+        ax_nu.axhline(-1.0, color="0.6", lw=0.6)
+        ax_nu.set_xlabel("Jacobi constant C")
+        ax_nu.set_ylabel("stability index nu = (l + 1/l)/2")
+        ax_nu.set_title(f"stability; stop: {self.stop_kind}")
+        ax_nu.legend(loc="best", fontsize=7)
         if ax is None:
-            ax_orb.figure.tight_layout()
+            ax_xy.figure.tight_layout()
         return axes
 
 
-def family_csv_text(family, command=None, extra=()):
-    """The CSV text of a family: ``#`` provenance lines, the column line, one line per member.
-
-    Parameters
-    ----------
-    family : Family
-    command : str, optional
-        The command line that produced the family (recorded in the header).
-    extra : iterable of str, optional
-        Further provenance lines (e.g. the units a command reported its JSON in).
-
-    Returns
-    -------
-    str
-
-    Columns
-    -------
-    :data:`CSV_COLUMNS`: index, synodic state x, y, vx, vy, period, jacobi_constant,
-    max_distance (from L4), closure_error, stability_index, rotation_number, the four monodromy
-    eigenvalues as real/imaginary parts, iterations, arclength, and min_distance_primary,
-    min_distance_secondary (from the body centres).  Floats are written with ``repr``
-    (round-trip exact).
-    """
-    header = files.provenance_header(
-        "periodic-orbit family about L4 (orbits.continuation)",
-        command if command is not None else "orbits.continuation.follow_family",
+def _header(family, command, what, extra=()):
+    return files.provenance_header(
+        f"{what} (orbits.continuation)",
+        command if command is not None else "orbits.continuation.follow_spatial_family",
         family.parameters,
         [f"frame: synodic barycentric, nondimensional; mass_ratio={family.mass_ratio!r}, "
          f"family={family.family}",
-         f"stop: {family.stop_kind} ({family.stop_event}): {family.stop_reason}", *extra])
-    rows = [member.csv_row(i) for i, member in enumerate(family.members)]
-    return csv_text(header, CSV_COLUMNS, rows)
+         f"stop: {family.stop_kind} ({family.stop_event}): {family.stop_reason}",
+         *extra])
+
+
+def family_csv_text(family, command=None, extra=()):
+    """CSV of the members: :data:`CSV_COLUMNS` (JPL layout first), floats by ``repr``;
+    ``extra``: further provenance lines."""
+    return csv_text(_header(family, command, "periodic-orbit family about L4", extra),
+                    CSV_COLUMNS, [m.csv_row() for m in family.members])
 
 
 def write_family_csv(family, path, command=None):
-    """Write a family to CSV atomically (see :func:`family_csv_text` for the layout).
-
-    The text is formatted first, then written to a temporary file in the target directory and
-    moved into place with ``os.replace`` (:func:`orbits.plumbing.files.atomic_write_text`), so an
-    interrupted write never leaves a partial file at ``path``.
-
-    Returns
-    -------
-    str
-        The path written.
-    """
+    """Write a family to CSV atomically (:func:`orbits.plumbing.files.atomic_write_text`: an
+    interrupted write never leaves a partial file at ``path``); returns the path."""
     return files.atomic_write_text(path, family_csv_text(family, command))
+
+
+def bifurcations_csv_text(families, command=None, extra=()):
+    """CSV of the bifurcations of one or several families (:data:`BIFURCATION_COLUMNS` with a
+    leading ``family`` column); ``extra``: further provenance lines."""
+    families = [families] if isinstance(families, Family) else list(families)
+    rows = [[f.family, *b.csv_row()] for f in families for b in f.bifurcations]
+    header = _header(families[0], command, "bifurcations along L4 families", extra) \
+        if families else []
+    return csv_text(header, ("family",) + BIFURCATION_COLUMNS, rows)
+

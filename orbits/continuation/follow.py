@@ -1,43 +1,138 @@
-"""Following an L4 family by pseudo-arclength continuation: a short loop over the step
-controller (:mod:`.arclength`) and the event classifier (:mod:`.events`).
+"""The one continuation loop: every family about L4 (long, short, vertical, the branch from the
+vertical family or another branch) followed by pseudo-arclength continuation, with both
+stability indices of every member and its bifurcations located.
 
-Stability and stopping
-----------------------
-For a planar L4 orbit the monodromy matrix has a double eigenvalue 1 and a nontrivial pair,
-on the unit circle ``exp(+-i theta)`` while the orbit is stable.  The stability index
-``nu = cos theta = (trace M - 2) / 2`` is followed along the family; the continuation stops, and
-says so, where ``nu`` crosses ``cos(2 pi p / q)`` for ``q <= max_resonance_order``.  The
-crossing is located by regula falsi along the arclength and the member on it is the last one of
-the family.  The step is limited so that ``nu`` changes by at most 0.05 (and by at most half its
-distance to the nearest critical value unless the step crosses it), so that a close approach to
-+-1 is resolved: a member within 1e-4 of -1 ends the family as well, and so does a turning point
-of the Jacobi constant (a fold, where the multipliers meet +1), a sign change of dC/ds located
-on the arclength like a crossing.  An index tangent to +1 never changes sign: where a family meets
-its mirror image at a pitchfork (the L4 short family at small mu meets the L5 one at an
-x-axis-symmetric orbit) the turning point is the only mark, so a member within 1e-4 of +1 ends
-the family only after 40 such members without a crossing or a turning point.  A different family
-is never entered silently.
+Planar families (long, short) are continued as 6-states with z = vz = 0, the invariant plane of
+the spatial problem, so that their members carry the out-of-plane index as well;
+:func:`follow_family` is that run with the stops of a planar family (its first bifurcation or
+resonance, its turning point).
+
+The loop is :mod:`.arclength`'s step controller and corrector (symmetric half-period shooting
+for z-symmetric families, general shooting otherwise) with the
+:class:`~.events.EventClassifier`.  Every crossing of a critical stability index (multiplier
++1, -1, or ``exp(+-2 pi i p/q)`` with ``q <= max_resonance_order``) between two members is
+located to 1e-10 in arclength and recorded as a :class:`~.family.Bifurcation`; the family goes
+on through it unless its kind is in ``stop_at``.  Steps are shortened while an index would
+change by more than 0.05 (or half its distance to the next critical value) without crossing it
+(:meth:`.events.EventClassifier.step_problem`), so that close approaches are resolved.
+
+Stop kinds (:data:`.events.STOP_KINDS`): 'count', 'max_distance', 'jacobi_range', 'collision'
+(a member passes within ``collision_radius`` of a primary), 'turning' (C turns back: for a
+planar family, by default for 'long' and 'short', a sign change of dC/ds located on the step;
+otherwise only with 'turning' in ``stop_at``), 'bifurcation'/'resonance' (with that kind in
+``stop_at``), 'reached_family' (:mod:`.reach`: a branch passes through an orbit with one of the
+CR3BP's symmetries, a planar, z-symmetric or xz-plane/x-axis-symmetric family, located to 1e-10
+in arclength and named; a family of reversible orbits crosses the plane; or a planar family
+turns back at an orbit symmetric about the x-axis, a pitchfork where it meets its mirror image
+about L5: the end of the short family at small mu) and 'failure' (no correction down to the
+smallest step).  Each stop has its machine-readable ``stop_event`` (:data:`.events.EVENTS`).
 """
 
-import functools
+import math
+
+import numpy as np
 
 from ..model import cr3bp
 from .. import periodic
-from ..periodic import correct_orbit
+from ..periodic.reversible import check_reversing
+from ..periodic.correction import correct_orbit
+from ..periodic.shooting import shooting_of
+from ..periodic.symmetric import image_distance, mirror_orbit
 from ..plumbing import checks
 from ..plumbing.errors import ContinuationWarning, InputError
 from ..plumbing.results import issue_warnings
 from . import arclength
-from .arclength import CorrectorSettings, StepController, StepUnderflow
-from .events import EventClassifier
-from .family import Family, FamilyMember
-from .seed import linear_seed
+from . import bifurcation as bif
+from . import reach
+from .arclength import MIN_STEP_FRACTION, StepController, StepUnderflow
+from .events import STOP_EVENTS, EventClassifier, kind_of
+from .family import Bifurcation, Family, Member
+from .seed import linear_seed, planar_seed, vertical_seed  # noqa: F401 (re-exported)
 
-#: Newton updates allowed to the seed's correction at least (a seed is a rougher guess than a
-#: predicted member).
-SEED_MAX_ITERATIONS = 25
-#: A signed mirror defect this small ends the location of a pitchfork (see :func:`_end_at`).
-MIRROR_TOLERANCE = 1e-7
+#: The stops of :func:`follow_family` (besides its turning point): a planar family ends at its
+#: first bifurcation or resonance.
+PLANAR_STOP_AT = ("bifurcation", "resonance")
+
+
+def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=None,
+                  seed_state=None, seed_period=None, seed_amplitude=0.01, max_resonance_order=4,
+                  max_distance=None, tol=1e-10, max_iterations=12, rtol=1e-12, atol=1e-12,
+                  progress=None):
+    """Follow an L4 family of periodic orbits by pseudo-arclength continuation.
+
+    Parameters
+    ----------
+    mass_ratio : float
+        0 < mu < Routh's value 0.0385209 (L4 linearly stable).
+    family : {'long', 'short'}
+    count : int
+        Maximum number of members (the corrected seed included).
+    step : float
+        Initial and largest pseudo-arclength step in (X0, T) space (nondimensional; z = vz = 0
+        along a planar family).  The step is halved when a correction fails, exceeds
+        ``max_jacobi_change``, jumps farther than twice the step or changes a stability index
+        by more than 0.05 (or half its distance to the nearest critical value, unless it
+        crosses it), down to ``step / 1024``, and grows back by 1.5 after easy corrections (at
+        most 3 updates).
+    max_jacobi_change : float, optional
+        Largest allowed change of the Jacobi constant between consecutive members.
+    seed_state, seed_period : array_like (4,) or (6,) with z = vz = 0, float, optional
+        Initial guess of the first member (synodic frame); default the linear orbit
+        :func:`orbits.model.cr3bp.linear_orbit_state` of tangential amplitude ``seed_amplitude`` and
+        period ``2 pi / omega``.  Give both or neither.
+    seed_amplitude : float
+        Tangential amplitude of the default linear seed.
+    max_resonance_order : int
+        Stop where ``theta / 2 pi`` of the in-plane or the out-of-plane pair crosses ``p / q``
+        for some ``q <= max_resonance_order`` (>= 2: the multipliers +1 and -1 always stop the
+        family), located to 1e-10 in arclength.
+    max_distance : float, optional
+        Stop after the first member whose maximum distance from L4 reaches this.
+    tol, max_iterations, rtol, atol : float, int, float, float
+        Correction threshold (relative closure units, 0 < tol < 1), Newton updates per member
+        (>= 1; the seed gets at least 25), integrator tolerances (each in (0, 1e-8], see
+        :func:`orbits.periodic.check_correction_tolerances`).
+    progress : callable, optional
+        Called with each new :class:`~.family.Member`.
+
+    Returns
+    -------
+    Family
+        Of 6-state members with z = vz = 0, both indices (in-plane, out-of-plane), the located
+        stop among the ``bifurcations``, and ``stop_kind``, ``stop_event`` and ``stop_reason``
+        saying where and why the continuation ended: 'resonance' or 'bifurcation' (the first
+        crossing), 'turning' (a fold: dC/ds changes sign, located on the step),
+        'reached_family' (the turning point is an orbit symmetric about the x-axis: the
+        pitchfork where the family meets its mirror image about L5, event 'pitchfork'),
+        'max_distance', 'count', 'collision' (within 1e-3 of a primary) or 'failure' (no
+        correction down to the smallest step; also issued as a
+        :class:`~orbits.plumbing.errors.ContinuationWarning` and kept in ``warnings``).
+        This is :func:`follow_spatial_family` with ``stop_at=('bifurcation', 'resonance')``
+        and ``turning=True``.
+
+    Raises
+    ------
+    InputError
+        Bad parameters.
+    NumericalFailure
+        The seed itself does not correct.
+    """
+    params, max_iterations = _check_parameters(
+        mass_ratio, family, count, step, max_jacobi_change, seed_state, seed_period,
+        seed_amplitude, max_resonance_order, max_distance, tol, max_iterations, rtol, atol)
+    state = np.asarray(params["seed_state"], dtype=float)
+    if state.size == 4:  # lifted to the invariant plane z = vz = 0
+        state = np.array([state[0], state[1], 0.0, state[2], state[3], 0.0])
+    elif np.any(state[[2, 5]]):
+        raise InputError(f"seed_state must be planar (z = vz = 0) for the {family} family, got "
+                         f"z = {state[2]!r}, vz = {state[5]!r}")
+    return follow_spatial_family(
+        params["mass_ratio"], family, state, params["seed_period"], count=params["count"],
+        step=params["step"], symmetric=False, max_resonance_order=max_resonance_order,
+        stop_at=PLANAR_STOP_AT, max_distance=params["max_distance"], tol=params["tol"],
+        max_iterations=max_iterations, rtol=params["rtol"], atol=params["atol"],
+        progress=progress, turning=True, max_jacobi_change=params["max_jacobi_change"],
+        _stacklevel=6)
 
 
 def _check_parameters(mu, family, count, step, max_jacobi_change, seed_state, seed_period,
@@ -62,7 +157,10 @@ def _check_parameters(mu, family, count, step, max_jacobi_change, seed_state, se
     if seed_state is None:
         seed_state, seed_period = linear_seed(
             mu, family, checks.check_positive("seed_amplitude", seed_amplitude))
-    seed_state = checks.check_state(seed_state, "seed_state")
+    seed_state = checks.check_finite("seed_state", seed_state)
+    if seed_state.shape not in ((4,), (6,)):
+        raise InputError(f"seed_state must be four numbers (x, y, vx, vy) or six with "
+                         f"z = vz = 0, got shape {seed_state.shape}")
     seed_period = checks.check_positive("seed_period", seed_period)
     return dict(mass_ratio=mu, family=family, count=count, step=step,
                 max_jacobi_change=max_jacobi_change, max_resonance_order=max_resonance_order,
@@ -71,167 +169,393 @@ def _check_parameters(mu, family, count, step, max_jacobi_change, seed_state, se
         max_iterations
 
 
-def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=None,
-                  seed_state=None, seed_period=None, seed_amplitude=0.01, max_resonance_order=4,
-                  max_distance=None, tol=1e-10, max_iterations=12, rtol=1e-12, atol=1e-12,
-                  progress=None):
-    """Follow an L4 family of periodic orbits by pseudo-arclength continuation.
+def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60, step=0.05,
+                          symmetric=None, max_resonance_order=4, stop_at=(),
+                          max_distance=None, jacobi_range=None, collision_radius=1e-3,
+                          start=None, tol=1e-11, max_iterations=10, rtol=1e-13, atol=1e-13,
+                          progress=None, known=None, reach_family=None, turning=None,
+                          max_jacobi_change=None, *, _stacklevel=5):
+    """Follow a spatial family of periodic orbits about L4.
 
     Parameters
     ----------
     mass_ratio : float
-        0 < mu < Routh's value 0.0385209 (L4 linearly stable).
-    family : {'long', 'short'}
+        0 < mu < Routh's value.
+    family : str
+        Label of the family ('long', 'short', 'vertical', 'axial', ...).
+    seed_state, seed_period : array_like (6,), float
+        Guess of the first member (corrected at fixed Jacobi constant); e.g. the series orbit
+        of :func:`orbits.series.models.build_vertical_model` or a planar series orbit with z = 0.
     count : int
-        Maximum number of members (the corrected seed included).
+        Maximum number of members.
     step : float
-        Initial and largest pseudo-arclength step in (x, y, vx, vy, T) space (nondimensional).
-        The step is halved when a correction fails, exceeds ``max_jacobi_change``, jumps
-        farther than twice the step or changes the stability index by more than 0.05 (or half
-        its distance to the nearest critical value, unless it crosses it), down to
-        ``step / 1024``, and grows back by 1.5 after easy corrections (at most 3 updates).
-    max_jacobi_change : float, optional
-        Largest allowed change of the Jacobi constant between consecutive members.
-    seed_state, seed_period : array_like (4,), float, optional
-        Initial guess of the first member (synodic frame); default the linear orbit
-        :func:`orbits.model.cr3bp.linear_orbit_state` of tangential amplitude ``seed_amplitude`` and
-        period ``2 pi / omega``.  Give both or neither.
-    seed_amplitude : float
-        Tangential amplitude of the default linear seed.
+        Initial and largest pseudo-arclength step in (X0, T) (halved on failure down to 1/1024
+        of it, grown by 1.5 after easy corrections; see :meth:`.events.EventClassifier.step_problem`).
+    symmetric : bool or {'xz-plane', 'x-axis'}, optional
+        Use the half-period z-symmetric corrector (default: True for 'vertical'), or follow a
+        family of orbits with that reversing symmetry (:mod:`orbits.periodic.reversible`; the
+        seed must lie near the symmetry's fixed set).
     max_resonance_order : int
-        Stop where ``theta / 2 pi`` crosses ``p / q`` for some ``q <= max_resonance_order``
-        (>= 2: the multipliers +1 and -1 always stop the family).
+        Critical values ``cos(2 pi p / q)`` with ``q <= max_resonance_order`` are located.
+    stop_at : iterable of {'bifurcation', 'resonance', 'turning'}
+        Kinds that end the family (the others are recorded and passed; see ``turning`` for
+        the planar families).
     max_distance : float, optional
-        Stop after the first member whose maximum distance from L4 reaches this.
-    tol, max_iterations, rtol, atol : float, int, float, float
-        Correction threshold (relative closure units, 0 < tol < 1), Newton updates per member
-        (>= 1; the seed gets at least 25), integrator tolerances (each in (0, 1e-8], see
-        :func:`orbits.periodic.check_correction_tolerances`).
+        Stop after the first member reaching this distance from L4.
+    jacobi_range : (float, float), optional
+        Stop after the first member outside [low, high].
+    collision_radius : float
+        Stop at a member passing closer than this to a primary (nondimensional).
+    start : (PeriodicOrbit, ndarray (7,)), optional
+        Start from this corrected orbit and tangent instead of correcting the seed (branch
+        switching, :func:`switch_branch`; then ``reach_family`` defaults to True).
+    tol, max_iterations, rtol, atol
+        Corrector threshold and updates, integrator tolerances ((0, 1e-8]).
     progress : callable, optional
-        Called with each new :class:`FamilyMember`.
+        Called with each new :class:`Member`.
+    known : dict, optional
+        ``{label: [(state, period), ...]}``: orbits of known families that a branch reaching a
+        z-symmetric family is matched against (up to a phase shift) to name it.
+    reach_family : bool, optional
+        Watch for 'reached_family' (default: when ``start`` is given, i.e. for a branch); for
+        a family of reversible orbits, its crossing of the plane (z = 0).
+    turning : bool, optional
+        For a planar family (a seed with z = vz = 0, general corrector): end where ``dC/ds``
+        changes sign, located on the step (default: for 'long' and 'short', and with 'turning'
+        in ``stop_at``): 'reached_family' at an orbit symmetric about the x-axis (a pitchfork
+        where the family meets its mirror image about L5, :func:`.reach.planar_turning`; the
+        end of the short family at small mu), elsewhere a fold: 'turning'.
+    max_jacobi_change : float, optional
+        Largest change of the Jacobi constant between two members (> 0): a longer step is
+        shortened.
 
     Returns
     -------
     Family
-        With ``stop_kind`` and ``stop_reason`` saying where and why the continuation ended.  A
-        'failure' stop (no correction down to the smallest step) is also issued as a
-        :class:`~orbits.plumbing.errors.ContinuationWarning` and kept in ``warnings``.
-
-    Raises
-    ------
-    InputError
-        Bad parameters.
-    NumericalFailure
-        The seed itself does not correct.
     """
-    params, max_iterations = _check_parameters(
-        mass_ratio, family, count, step, max_jacobi_change, seed_state, seed_period,
-        seed_amplitude, max_resonance_order, max_distance, tol, max_iterations, rtol, atol)
-    return _follow(params, max_iterations, progress)
+    mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
+    count = checks.check_integer("count", count, low=1)
+    step = checks.check_positive("step", step)
+    max_resonance_order = checks.check_integer("max_resonance_order", max_resonance_order, low=2)
+    stop_at = tuple(stop_at)
+    for kind in stop_at:
+        if kind not in ("bifurcation", "resonance", "turning"):
+            raise InputError(f"stop_at must hold 'bifurcation', 'resonance' or 'turning', got "
+                             f"{kind!r}")
+    if jacobi_range is not None:
+        low, high = (checks.check_number("jacobi_range", v) for v in jacobi_range)
+        if not low < high:
+            raise InputError(f"jacobi_range must be (low, high) with low < high, got "
+                             f"{jacobi_range!r}")
+        jacobi_range = (low, high)
+    collision_radius = checks.check_number("collision_radius", collision_radius, low=0.0)
+    if max_jacobi_change is not None:
+        max_jacobi_change = checks.check_positive("max_jacobi_change", max_jacobi_change)
+    if symmetric is None:
+        symmetric = family == "vertical"
+    elif isinstance(symmetric, str):
+        symmetric = check_reversing(symmetric)
+    else:
+        symmetric = bool(symmetric)
+    settings = arclength.CorrectorSettings(checks.check_tolerance("tol", tol),
+                                     checks.check_integer("max_iterations", max_iterations),
+                                     rtol, atol, symmetric)
+    params = dict(mass_ratio=mu, family=family, count=count, step=step, symmetric=symmetric,
+                  max_resonance_order=max_resonance_order, stop_at="+".join(stop_at) or "none",
+                  max_distance=max_distance, jacobi_range=jacobi_range,
+                  collision_radius=collision_radius, tol=tol, rtol=rtol, atol=atol,
+                  max_jacobi_change=max_jacobi_change)
+    if start is None:
+        params["seed_state"] = [float(v) for v in seed_state]
+        params["seed_period"] = float(seed_period)
+        shooting = shooting_of(symmetric)
+        orbit = correct_orbit(seed_state, seed_period, mu, tol=tol, rtol=rtol, atol=atol,
+                              symmetry=None if shooting == "full" else shooting)
+        tau = arclength.tangent(orbit, symmetric)
+    else:
+        orbit, tau = start
+    run = _Run(mu, family, params, settings, max_resonance_order, stop_at, progress, known,
+               max_jacobi_change)
+    run.stacklevel = _stacklevel  # a 'failure' warning points at the caller
+    # a planar family: a seed in the plane z = vz = 0 (its correction may leave rounding noise
+    # in z and vz, 1e-23 for the linear seed of the Sun-Jupiter short family)
+    run.planar = start is None and symmetric is False and \
+        not np.any(np.asarray(seed_state, dtype=float)[[2, 5]])
+    if run.planar and (family in ("long", "short") or "turning" in stop_at
+                       if turning is None else bool(turning)):
+        run.turning = True
+        params["turning"] = True
+    return run.go(orbit, tau, step, count, max_distance, jacobi_range, collision_radius,
+                  branch=start is not None if reach_family is None else bool(reach_family))
 
 
-def _follow(params, max_iterations, progress):
-    """The continuation of :func:`follow_family` from validated parameters."""
-    mu, family = params["mass_ratio"], params["family"]
-    rtol, atol = params["rtol"], params["atol"]
-    settings = CorrectorSettings(params["tol"], max_iterations, rtol, atol)
-    classifier = EventClassifier(params["max_resonance_order"], params["max_distance"])
-    members = []
+class _Run:
+    """State of one continuation: members, bifurcations and the stop."""
 
-    def add(orbit, s):
-        members.append(FamilyMember.from_orbit(orbit, s, rtol, atol))
-        if progress:
-            progress(members[-1])
-        return members[-1]
+    def __init__(self, mu, family, params, settings, max_order, stop_at, progress, known,
+                 max_jacobi_change=None):
+        self.mu, self.family, self.params = mu, family, params
+        self.max_jacobi_change = max_jacobi_change
+        self.settings, self.max_order, self.stop_at = settings, max_order, stop_at
+        self.progress, self.known = progress, known
+        self.members, self.bifurcations = [], []
+        self.defects, self.reached = None, ""
+        self.planar = self.turning = False
+        self.stacklevel = 5
 
-    def finish(stop):
-        warnings = (f"{family}-period family, mu = {mu!r}: {stop.reason}",) \
-            if stop.kind == "failure" else ()
-        issue_warnings(warnings, ContinuationWarning, stacklevel=5)
-        return Family(mu, family, tuple(members), stop.kind, stop.reason, stop.resonance,
-                      params, warnings, stop.event)
+    def add(self, orbit, s):
+        self.members.append(Member.from_orbit(orbit, s))
+        if self.progress:
+            self.progress(self.members[-1])
+        return self.members[-1]
 
-    orbit = correct_orbit(params["seed_state"], params["seed_period"], mu, fix="jacobi",
-                          tol=settings.tol, rtol=rtol, atol=atol,
-                          max_iterations=max(settings.max_iterations, SEED_MAX_ITERATIONS))
-    add(orbit, 0.0)
-    stop = classifier.first_member(orbit)
-    if stop:
-        return finish(stop)
-    corrector = functools.partial(_corrector, settings=settings)
-    step_checks = [arclength.neighbourhood_problem, classifier.step_problem]
-    if params["max_jacobi_change"] is not None:
-        step_checks.insert(0, arclength.jacobi_change_problem(params["max_jacobi_change"]))
-    controller = StepController(params["step"], corrector, step_checks)
-    tau, s = arclength.tangent(orbit), 0.0
-    rate = arclength.jacobi_slope(orbit, tau)
-    while len(members) < params["count"]:
-        try:
-            new, ds = controller.advance(orbit, tau)
-        except StepUnderflow as exc:
-            return finish(classifier.failure_stop(exc.step, len(members), orbit, exc.cause))
-        tau_new = arclength.tangent(new, previous=tau)
-        rate_new = arclength.jacobi_slope(new, tau_new)
-        event = classifier.classify(orbit, new, (rate, rate_new))
-        if event is not None:
-            return finish(_end_at(event, classifier, orbit, new, tau, s, ds, corrector, add,
-                                  len(members)))
-        s += ds
-        stop = classifier.distance_stop(len(members), add(new, s))
-        if stop:
-            return finish(stop)
-        tau, orbit, rate = tau_new, new, rate_new
-        controller.accepted(new)
-    return finish(classifier.count_stop(params["count"], members[-1]))
+    def finish(self, kind, reason, event=None):
+        warnings = (f"{self.family} family, mu = {self.mu!r}: {reason}",) \
+            if kind == "failure" else ()
+        issue_warnings(warnings, ContinuationWarning, stacklevel=self.stacklevel)
+        return Family(self.mu, self.family, tuple(self.members), tuple(self.bifurcations),
+                      kind, reason, self.params, warnings, self.reached,
+                      STOP_EVENTS.get(kind) if event is None else event)
+
+    def corrector(self, orbit, tau, ds):
+        return arclength.corrector_step(orbit, tau, ds, self.settings)
+
+    def go(self, orbit, tau, step, count, max_distance, jacobi_range, radius, branch):
+        # the last step the controller tries before it fails is not held back by the indices
+        self.classifier = EventClassifier(self.max_order, 2.0 * MIN_STEP_FRACTION * step)
+        checks_ = [arclength.neighbourhood_problem, self.classifier.step_problem]
+        if self.max_jacobi_change is not None:
+            checks_.insert(0, arclength.jacobi_change_problem(self.max_jacobi_change))
+        controller = StepController(step, self.corrector, checks_)
+        s, jacobi_sign = 0.0, 0.0
+        rate = arclength.jacobi_slope(orbit, tau) if self.turning else 0.0
+        self.add(orbit, 0.0)
+        while len(self.members) < count:
+            try:
+                new, ds = controller.advance(orbit, tau)
+            except StepUnderflow as exc:
+                return self.finish("failure", f"the correction failed at the smallest step "
+                                              f"{exc.step:.3g} after {len(self.members)} members "
+                                              f"(C = {orbit.jacobi_constant:.12g}): {exc.cause}")
+            tau_new = arclength.tangent(new, self.settings.symmetric, tau)
+            if self.turning:
+                rate_new = arclength.jacobi_slope(new, tau_new)
+                # the turning point ends the family (first): dC/ds changes sign on the step,
+                # or C itself turns back (near a pitchfork the tangent, ill-conditioned, can
+                # swing round so that dC/ds keeps its sign)
+                back = jacobi_sign * (new.jacobi_constant - orbit.jacobi_constant) < 0.0
+                if rate * rate_new < 0.0 or back:
+                    return self.turn(orbit, new, tau, ds, s)
+                rate = rate_new
+            stop = self.record_crossings(orbit, new, tau, ds, s)
+            if stop:  # the located orbit is the last member
+                self.add(stop[2].orbit, stop[2].member.arclength)
+                return self.finish(*stop[:2], stop[2].event)
+            stop = self.reach(orbit, new, tau, ds, s) if branch else None
+            if stop:
+                self.add(*stop[2:])
+                return self.finish(*stop[:2])
+            change = new.jacobi_constant - orbit.jacobi_constant
+            s += ds
+            member = self.add(new, s)
+            if jacobi_sign and change * jacobi_sign < 0.0 and "turning" in self.stop_at \
+                    and not self.turning:  # (a planar family's turning is located above)
+                return self.finish("turning", f"the Jacobi constant turns back at member "
+                                              f"{len(self.members) - 2} (C = "
+                                              f"{orbit.jacobi_constant:.12g})")
+            jacobi_sign = math.copysign(1.0, change) if change else jacobi_sign
+            stop = self.limits(member, new, max_distance, jacobi_range, radius, branch)
+            if stop:
+                return self.finish(*stop)
+            tau, orbit = tau_new, new
+            controller.accepted(new)
+        last = self.members[-1]
+        return self.finish("count", f"{count} members computed (the last at C = "
+                                    f"{last.jacobi_constant:.12g}, z amplitude "
+                                    f"{last.z_amplitude:.6g})")
+
+    def record_crossings(self, orbit, new, tau, ds, s):
+        """Locate every critical value crossed on the step; the stop (kind, reason, the
+        Bifurcation) if one of their kinds is in ``stop_at``."""
+        stop = None
+        if orbit.stability.complex_quadruplet and new.stability.complex_quadruplet:
+            return None  # the real part of a complex quadruplet: no multiplier on the circle
+        for _, j, c in self.classifier.crossings(orbit.stability.indices,
+                                                 new.stability.indices):
+            located, s_loc, bracket = arclength.locate(
+                orbit, new, ds, lambda o, j=j, c=c: o.stability.indices[j] - c.value,
+                lambda trial: self.corrector(orbit, tau, trial),
+                refuse=bif.off_family(orbit, new, ds, j))
+            member = Member.from_orbit(located, s + s_loc)
+            kind = kind_of(c)
+            c_old, c_loc = orbit.jacobi_constant, located.jacobi_constant
+            if c.q == 1 and (c_loc - c_old) * (new.jacobi_constant - c_loc) < 0.0:
+                kind = "turning point (+1 at an extremum of C)"  # a fold, no new family
+            elif c.q == 1 and isinstance(self.settings.symmetric, str):
+                kind = bif.reversible_kind(located, tau, self.settings.symmetric)
+            self.bifurcations.append(Bifurcation(kind, c.p, c.q, j, member, len(self.members),
+                                                 bracket, tau, located))
+            group = "bifurcation" if c.q <= 2 else "resonance"
+            if stop is None and group in self.stop_at:
+                stop = (group, f"{kind} (index {j + 1} = {member.indices[j]:.10g}) at C = "
+                               f"{member.jacobi_constant:.12g}, T = {member.period:.12g}, "
+                               f"z amplitude {member.z_amplitude:.6g}; stopped there",
+                        self.bifurcations[-1])
+                break  # crossings further along the step lie beyond the end
+        return stop
+
+    def reach(self, orbit, new, tau, ds, s):
+        """The 'reached_family' stop (kind, reason, located orbit, arclength) if the step
+        passes through an orbit with one of the CR3BP's symmetries (:mod:`.reach`), or if a
+        family of reversible orbits crosses the plane (:func:`.reach.plane_stop`)."""
+        if isinstance(self.settings.symmetric, str):
+            stop = reach.plane_stop(orbit, new, tau, ds, s, self.settings, len(self.members))
+            self.reached = stop[0] if stop else ""
+            return ("reached_family", *stop[1:]) if stop else None
+        old = reach.defects(orbit) if self.defects is None else self.defects
+        self.defects = reach.defects(new)
+        if len(self.members) < reach.REACH_GRACE:
+            return None
+        for g in reach.sign_changes(old, self.defects):
+            if g == "z" and self.planar:
+                continue  # every planar orbit is z-symmetric: the defect is rounding noise
+            d_old, d_new = old[g].distance, self.defects[g].distance
+            s_loc = ds * d_old / (d_old + d_new)  # where the defect vanishes, interpolated
+            fork = None if g == "z" else reach.locate_pitchfork(
+                orbit if d_old <= d_new else new, g, self.settings)
+            if fork is not None:  # located on the symmetric family, which is regular there
+                located, bracket, fork_tangent, j = fork
+                where = (f"the pitchfork located on the symmetric family to an arclength "
+                         f"bracket of {bracket:.1e}, index {j + 1} = "
+                         f"{located.stability.indices[j]:.12g}")
+            else:
+                ref = old[g].defect
+                located, s_loc, bracket = arclength.locate(
+                    orbit, new, ds,
+                    lambda o, g=g, ref=ref: float(image_distance(o.state, o.period, self.mu,
+                                                                 g).defect @ ref),
+                    lambda trial: self.corrector(orbit, tau, trial))
+                where = f"branch arclength bracket {bracket:.1e}"
+            symmetric = image_distance(located.state, located.period, self.mu, g).distance
+            if symmetric > reach.SYMMETRIC_TOLERANCE:
+                continue  # a sign change of a defect that does not vanish: not a family
+            member = Member.from_orbit(located, s + s_loc)
+            if fork is not None:
+                self.bifurcations.append(Bifurcation(
+                    f"pitchfork ({g})", 0, 1, j, member, len(self.members), bracket,
+                    fork_tangent, located))
+            label, known, err = reach.name(located, g, member.z_amplitude, self.known)
+            self.reached = label
+            match = f" (matches a known orbit to {err:.1e})" if known else ""
+            return ("reached_family",
+                    f"the branch reaches {label}{match} at C = {member.jacobi_constant:.12g}, "
+                    f"T = {member.period:.12g}, z amplitude {member.z_amplitude:.6g} (member "
+                    f"{len(self.members)}: symmetric to {symmetric:.1e}, {where}); stopped "
+                    f"there", located, s + s_loc)
+        return None
+
+    def turn(self, orbit, new, tau, ds, s):
+        """The stop of a planar family at the turning point of C on the step (see
+        :func:`.reach.planar_turning`); the located orbit is the last member."""
+        located, s_loc, bracket, fork, symmetric = reach.planar_turning(orbit, new, tau, ds,
+                                                                        self.settings)
+        n = len(self.members)
+        member = self.add(located, s + s_loc)
+        where = (f"C = {member.jacobi_constant:.12g}, T = {member.period:.12g}, in-plane index "
+                 f"{member.in_plane_index:.12g}, out-of-plane index "
+                 f"{member.out_of_plane_index:.12g}")
+        if fork is None:
+            return self.finish("turning", f"the Jacobi constant turns back at member {n} "
+                                          f"({where}; located on the step to an arclength "
+                                          f"bracket of {bracket:.1e}): a fold, where the "
+                                          f"nontrivial multipliers meet +1 (not symmetric: "
+                                          f"{symmetric:.1e} from its mirror image); stopped "
+                                          f"there")
+        self.bifurcations.append(Bifurcation("pitchfork (x-axis)", 0, 1, fork[1], member, n,
+                                             bracket, fork[0], located))
+        self.reached = (f"the {self.family} family of L5 (the mirror image of L4's), at a "
+                        f"pitchfork of a family of orbits symmetric about the x-axis")
+        return self.finish("reached_family",
+                           f"the Jacobi constant turns back at an orbit symmetric about the "
+                           f"x-axis (member {n}: symmetric to {symmetric:.1e}): the family "
+                           f"meets {self.reached}, at {where} (the pitchfork located on the "
+                           f"symmetric family to an arclength bracket of {bracket:.1e}, where "
+                           f"the in-plane multipliers meet +1); stopped there", "pitchfork")
+
+    def limits(self, member, orbit, max_distance, jacobi_range, radius, branch):
+        n = len(self.members) - 1
+        if member.min_distance < radius:
+            return ("collision", f"member {n} passes {member.min_distance:.3g} from a "
+                                 f"primary (< collision radius {radius:g})")
+        if max_distance is not None and member.max_distance >= max_distance:
+            return ("max_distance", f"member {n} reaches distance {member.max_distance:.6g} "
+                                    f">= {max_distance:g} from L4")
+        if jacobi_range is not None and not jacobi_range[0] <= member.jacobi_constant \
+                <= jacobi_range[1]:
+            return ("jacobi_range", f"member {n} has C = {member.jacobi_constant:.12g} outside "
+                                    f"[{jacobi_range[0]:g}, {jacobi_range[1]:g}]")
+        return None
 
 
-def _corrector(orbit, tau, ds, settings):
-    # looked up at call time, so that a test can replace the corrector
-    return arclength.corrector_step(orbit, tau, ds, settings)
+def switch_branch(fam, which=0, step=0.02, side=1, **options):
+    """Follow the family emanating from a located branch point of ``fam``.
+
+    Parameters
+    ----------
+    fam : Family
+    which : int
+        Position in ``fam.bifurcations`` (must be a 'branch point').
+    step : float
+        First step along the new direction and largest step of the branch.
+    side : {1, -1}
+        Which of the two directions to take: 1 along the branch direction whose state
+        component of largest magnitude is positive (:func:`.bifurcation.branch_direction`).
+    **options
+        Passed to :func:`follow_spatial_family` (count, stop_at, ...); the branch is followed
+        with the general corrector.
+
+    Returns
+    -------
+    Family
+        Its ``parameters`` record the branch point.
+    """
+    if not fam.bifurcations or not 0 <= which < len(fam.bifurcations):
+        raise InputError(f"which must index one of the {len(fam.bifurcations)} bifurcations of "
+                         f"the {fam.family} family, got {which!r}")
+    b = fam.bifurcations[which]
+    if b.q != 1:
+        raise InputError(f"which must select a branch point (multiplier +1), got a {b.kind}")
+    options.setdefault("family", f"branch of {fam.family} at C = {b.member.jacobi_constant:.9g}")
+    options.setdefault("parent", fam.family)
+    return branch_from(b.orbit, b.tangent, step, side, **options)
 
 
-def _mirror_image(orbit):
-    """How far a planar orbit is from its mirror image under the reflection
-    (x, y, vx, vy, t) -> (x, -y, -vx, vy, -t) (L4 <-> L5): the
-    :class:`~orbits.periodic.symmetric.OrbitMatch` of
-    :func:`~orbits.periodic.symmetric.image_distance` on the orbit lifted to z = 0 (distance 0
-    for an orbit crossing the x-axis perpendicularly; the defect vector changes sign as a
-    family passes through such an orbit)."""
-    from ..periodic.symmetric import image_distance
-
-    x, y, vx, vy = orbit.state
-    return image_distance([x, y, 0.0, vx, vy, 0.0], orbit.period, orbit.mass_ratio, "xz-plane")
-
-
-def _end_at(event, classifier, orbit, new, tau, s, ds, corrector, add, count):
-    """Append the last member of a family ended by ``event`` on the step ``orbit`` -> ``new``
-    (``count`` members so far, ``orbit`` at arclength ``s``, step ``ds``) and return the stop."""
-    if event.kind == "crossing":
-        target = event.critical.value
-        located, s_located, _ = arclength.locate(
-            orbit, new, ds, lambda o: classifier.indices(o)[event.component] - target,
-            lambda s_trial: corrector(orbit, tau, s_trial))
-        return classifier.crossing_stop(event.critical, count, add(located, s + s_located))
-    if event.kind == "turning":
-        # dC/ds changes sign on this step: the turning point is located on it like a crossing,
-        # by the signed mirror defect when the step passes through an x-axis-symmetric orbit
-        # (a pitchfork: there the null space of the tangent system is two-dimensional and
-        # dC/ds is ill-conditioned), else by dC/ds itself (a fold)
-        reference = _mirror_image(orbit).defect
-        tolerance = 0.0
-        if float(_mirror_image(new).defect @ reference) < 0.0:
-            def g(o):
-                return float(_mirror_image(o).defect @ reference)
-            # the defect vanishes along the whole symmetric family crossing there: the first
-            # trial that reaches it is the pitchfork
-            tolerance = MIRROR_TOLERANCE
-        else:
-            def g(o):
-                return arclength.jacobi_rate(o, tau)
-        located, s_located, _ = arclength.locate(
-            orbit, new, ds, g, lambda s_trial: corrector(orbit, tau, s_trial),
-            tolerance=tolerance)
-        add(located, s + s_located)
-        return classifier.turning_stop(count, located, _mirror_image(located).distance)
-    add(new, s + ds)
-    return classifier.touch_stop(event, count, new)
+def branch_from(orbit, family_tangent, step=0.02, side=1, **options):
+    """Follow the family emanating at the branch point ``orbit`` (a corrected
+    :class:`~orbits.periodic.PeriodicOrbit`) of a family whose tangent there is
+    ``family_tangent`` (7,); see :func:`switch_branch`.  ``options['parent']`` names the
+    family of ``orbit`` (default 'parent'); unless ``options['known']`` is given, the branch
+    point and its mirror image (about L5) are the known orbits of 'reached_family'."""
+    parent = options.pop("parent", "parent")
+    options.setdefault("known", {
+        f"the {parent} family of L4 (at the branch point the branch left)":
+            [(orbit.state, orbit.period)],
+        f"the {parent} family of L5 (the mirror image of L4's, at its branch point)":
+            [mirror_orbit(orbit.state, orbit.period)]})
+    if side not in (1, -1):
+        raise InputError(f"side must be 1 or -1, got {side!r}")
+    direction, quality = bif.branch_direction(orbit, np.asarray(family_tangent, dtype=float))
+    direction = side * direction
+    settings = arclength.CorrectorSettings(options.get("tol", 1e-11), options.get("max_iterations", 10),
+                                     options.get("rtol", 1e-13), options.get("atol", 1e-13),
+                                     False)
+    first = bif.first_member(orbit, direction, step, settings)
+    tau = arclength.tangent(first, False, direction)
+    label = options.pop("family", "branch")
+    result = follow_spatial_family(orbit.mass_ratio, label, None, None, step=step,
+                                   symmetric=False, start=(first, tau), **options)
+    result.parameters.update(branch_point_state=[float(v) for v in orbit.state],
+                             branch_point_period=orbit.period,
+                             branch_point_jacobi=orbit.jacobi_constant, side=side,
+                             null_space_ratio=quality)
+    return result

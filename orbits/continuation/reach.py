@@ -327,7 +327,7 @@ def plane_stop(orbit, new, tau, ds, s, settings, n):
     """(label, reason, located orbit, its arclength) if the family of reversible orbits crosses
     the plane on the step ``orbit`` -> ``new`` of length ``ds`` (``s`` the arclength at
     ``orbit``, ``n`` the number of members so far), else None."""
-    from .spatial import SpatialMember
+    from .family import Member
 
     k = OUT_OF_PLANE_COMPONENT[settings.symmetric]
     if orbit.state[k] * new.state[k] >= 0.0:
@@ -341,7 +341,7 @@ def plane_stop(orbit, new, tau, ds, s, settings, n):
         where = "located on the planar family"
     except NumericalFailure as exc:
         where += f"; {exc}"
-    m = SpatialMember.from_orbit(located, s + s_loc)
+    m = Member.from_orbit(located, s + s_loc)
     label = planar_name(located, settings.symmetric)
     return (label, f"the family reaches {label} at C = {m.jacobi_constant:.12g}, T = "
                    f"{m.period:.12g}, x0 = {m.state[0]:.12g}, z amplitude {m.z_amplitude:.3g}, "

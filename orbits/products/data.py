@@ -8,9 +8,10 @@ nondimensional units:
     with the correction against the true orbit): closure, period and state errors by order and
     amplitude.
 ``earth-moon_long_family.csv``, ``earth-moon_short_family.csv``
-    The long- and short-period families of L4 (:func:`orbits.continuation.follow_family`),
-    seeded with the order-9 series orbit at a small amplitude and followed to the first
-    bifurcation or resonance of order q <= 4.
+    The long- and short-period families of L4 (:func:`orbits.continuation.follow_family`,
+    continued as 6-states with z = 0), seeded with the order-9 series orbit at a small
+    amplitude and followed to the first bifurcation or resonance of order q <= 4; the family
+    CSV layout of every family (:data:`orbits.continuation.CSV_COLUMNS`).
 ``earth-moon_third_order.csv``
     The 3rd-order relations eta = F1(xi, xi'), eta' = F2(xi, xi') and the reduced equation
     xi'' = g(xi, xi') of both families, every coefficient from the numeric engine
@@ -20,7 +21,8 @@ nondimensional units:
 
 and the spatial products of :mod:`orbits.products.data_spatial` (vertical convergence table and
 third-order coefficients, the vertical family and the branch from its first branch point, the
-bifurcations along the four families).
+bifurcations along the four families: those of long and short from the same runs as their
+family files).
 
 Every file carries ``#`` provenance lines (package version, command, parameters).  Everything
 is computed first; then the texts go to temporary files and are renamed into place together
@@ -58,8 +60,7 @@ PARAMETERS = dict(
     vertical_seed_order=15,
     vertical_seed_amplitude=0.05,
     vertical_count=120,  # through the branch point (z-amplitude 0.88) and beyond
-    spatial_count=300,  # long and short in 3-D: an upper bound, both end at a resonance
-    spatial_step=0.05,
+    spatial_step=0.05,  # the vertical family
     branch_count=700,  # an upper bound: the branch reaches another family after about 430
     branch_step=0.02,
 )
@@ -67,7 +68,7 @@ PARAMETERS = dict(
 #: vertical family still goes to its branch point (about 32 members), the others are short.
 QUICK_PARAMETERS = dict(PARAMETERS, orders=(1, 3, 5), amplitudes=(0.01, 0.05), family_count=4,
                         vertical_orders=(1, 3, 5), vertical_amplitudes=(0.01, 0.05),
-                        vertical_count=40, spatial_count=4, branch_count=4)
+                        vertical_count=40, branch_count=4)
 
 PLANAR_FILES = ("earth-moon_convergence.csv", "earth-moon_long_family.csv",
                 "earth-moon_short_family.csv", "earth-moon_third_order.csv")
@@ -200,6 +201,6 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
     seed = f"seed: order-{params['seed_order']} series orbit at amplitude {params['seed_amplitude']!r}"
     family_texts = [continuation.family_csv_text(fam, command=f"{command} ({seed})")
                     for fam in families]
-    spatial = data_spatial.spatial_texts(mu, params, command, SYSTEM)
+    spatial = data_spatial.spatial_texts(mu, params, command, SYSTEM, families)
     texts = [convergence, *family_texts, third, *(spatial[name] for name in SPATIAL_FILES)]
     return files.atomic_write_group(dict(zip(paths, texts)))

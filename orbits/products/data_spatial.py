@@ -14,11 +14,11 @@
     The vertical family from its series orbit, continued through its branch point, and the
     axial family emanating from that branch point (:func:`orbits.continuation.switch_branch`,
     :mod:`orbits.continuation.axial`) up to the pitchfork where it reaches the L1 halo family;
-    JPL catalogue layout (:mod:`orbits.continuation.spatial`).
+    JPL catalogue layout (:mod:`orbits.continuation.family`).
 ``earth-moon_bifurcations.csv``
-    The bifurcations located along the long and short families (continued in 3-D, to their
-    first resonance q <= 4), the vertical family and the axial family (with the pitchfork where
-    it ends).
+    The bifurcations located along the long and short families (the runs of their family files,
+    to their first bifurcation or resonance q <= 4), the vertical family and the axial family
+    (with the pitchfork where it ends).
 """
 
 import csv
@@ -65,15 +65,8 @@ def vertical_third_order_text(mass_ratio, command, parameters):
 
 
 def spatial_families(mass_ratio, params, progress=None):
-    """(long, short, vertical, axial) SpatialFamily results for the data products."""
-    mu, out = mass_ratio, []
-    for family in ("long", "short"):
-        state, period = continuation.planar_seed(mu, family, params["seed_amplitude"],
-                                                 params["seed_order"])
-        out.append(continuation.follow_spatial_family(
-            mu, family, state, period, count=params["spatial_count"],
-            step=params["spatial_step"], stop_at=("resonance",),
-            max_resonance_order=params["max_resonance_order"], progress=progress))
+    """(vertical, axial) Family results for the data products."""
+    mu = mass_ratio
     state, period = continuation.vertical_seed(mu, params["vertical_seed_amplitude"],
                                                params["vertical_seed_order"])
     vertical = continuation.follow_spatial_family(
@@ -89,29 +82,30 @@ def spatial_families(mass_ratio, params, progress=None):
                                         count=params["branch_count"], family="axial",
                                         max_resonance_order=params["max_resonance_order"],
                                         progress=progress)
-    return out + [vertical, branch]
+    return vertical, branch
 
 
-def spatial_texts(mass_ratio, params, command, system):
-    """{file name: text} of the five spatial products (see the module docs)."""
+def spatial_texts(mass_ratio, params, command, system, planar):
+    """{file name: text} of the five spatial products (see the module docs); ``planar``: the
+    long and short families of the family files, whose bifurcations are listed."""
     mu = mass_ratio
     rows = studies.convergence_sweep(mu, "vertical", params["vertical_orders"],
                                      params["vertical_amplitudes"], correct=True)
     sweep = dict(system=system, mass_ratio=mu, families="vertical",
                  orders="|".join(map(str, params["vertical_orders"])),
                  amplitudes="|".join(map(repr, params["vertical_amplitudes"])), correct=True)
-    long3d, short3d, vertical, branch = spatial_families(mu, params)
+    vertical, branch = spatial_families(mu, params)
     seed = (f"seed: order-{params['vertical_seed_order']} vertical series orbit at z-amplitude "
             f"{params['vertical_seed_amplitude']!r}")
     return {
         "earth-moon_vertical_convergence.csv": studies.convergence_csv_text(rows, command, sweep),
         "earth-moon_vertical_third_order.csv": vertical_third_order_text(
             mu, command, dict(system=system, mass_ratio=mu, order=3)),
-        "earth-moon_vertical_family.csv": continuation.spatial_family_csv_text(
+        "earth-moon_vertical_family.csv": continuation.family_csv_text(
             vertical, command=f"{command} ({seed})"),
-        AXIAL_FILE: continuation.spatial_family_csv_text(
+        AXIAL_FILE: continuation.family_csv_text(
             branch, command=f"{command} (the axial family, from the vertical family's first "
                             f"branch point)"),
         "earth-moon_bifurcations.csv": continuation.bifurcations_csv_text(
-            [long3d, short3d, vertical, branch], command=command),
+            [*planar, vertical, branch], command=command),
     }

@@ -109,9 +109,19 @@ def test_max_jacobi_change_holds_in_3d(tmp_path, capsys):
     assert len(jacobi) == 4 and 0.0 < np.max(np.abs(np.diff(jacobi))) <= 1e-4
 
 
+def test_planar_families_take_the_3d_flags(tmp_path, capsys):
+    # one continuation: --bifurcations and --stop-at apply to long and short as well, and
+    # --spatial is accepted and changes nothing
+    paths = [tmp_path / name for name in ("a.csv", "b.csv", "a_bif.csv", "b_bif.csv")]
+    for extra, path, bif in ((["--spatial"], paths[0], paths[2]), ([], paths[1], paths[3])):
+        assert main(["family", "--family", "short", "--count", "3", "--stop-at", "turning",
+                     *extra, "--csv", str(path), "--bifurcations", str(bif)]) == 0
+    capsys.readouterr()
+    assert table(paths[0]) == table(paths[1]) and len(table(paths[0])) == 3
+    assert table(paths[2]) == table(paths[3]) == []
+
+
 @pytest.mark.parametrize("argv, flag", [
-    (["--family", "long", "--bifurcations", "b.csv"], "--bifurcations"),
-    (["--family", "short", "--stop-at", "turning"], "--stop-at"),
     (["--family", "vertical", "--side", "-1"], "--side"),
     (["--family", "long", "--spatial", "--side", "1"], "--side"),
     (["--family", "long", "--step", "1e-300"], "--step"),

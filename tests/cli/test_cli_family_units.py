@@ -20,14 +20,19 @@ from reference import cr3bp as reference
 from scipy.optimize import minimize_scalar
 
 from orbits.cli import main
-from orbits.continuation.family import orbit_distances
-from orbits.continuation.spatial import orbit_geometry
+from orbits.continuation.family import orbit_geometry
 
 MU = 0.012150585609624                              # JPL periodic-orbit catalogue, Earth-Moon
 L_KM = 384400.0                                     # Moon mean distance (km)
 GM_EM = 403503.235625                               # DE440 GM Earth + Moon (km^3/s^2)
 T_S = math.sqrt(L_KM ** 3 / GM_EM)                  # Kepler: 1 / mean motion (s)
 DAY_S = 86400.0
+XYZ = ("x", "y", "z", "vx", "vy", "vz")
+
+
+def state_of(member, suffix=""):
+    """The state (x, y, z, vx, vy, vz) of a member's JSON (``suffix`` '_nd': nondimensional)."""
+    return np.array([member[k + suffix] for k in XYZ])
 
 
 def table(path):
@@ -83,17 +88,13 @@ def min_distances(state, period, mu, samples=801):
 def test_distances_at_l4_are_the_equilateral_side():
     """At the equilibrium L4 (an orbit of any period) both primaries are at distance 1 (the
     equilateral triangle) and the distance from L4 is 0."""
-    l4 = reference.l4(MU)
-    far, d1, d2 = orbit_distances(l4, 2 * math.pi, MU)
-    assert far == pytest.approx(0.0, abs=1e-12)
-    assert d1 == pytest.approx(1.0, abs=1e-12) and d2 == pytest.approx(1.0, abs=1e-12)
-    z, far, near, d1, d2 = orbit_geometry(reference.l4(MU, spatial=True), 2 * math.pi, MU)
+    z, far, d1, d2 = orbit_geometry(reference.l4(MU, spatial=True), 2 * math.pi, MU)
     assert z == pytest.approx(0.0, abs=1e-12) and far == pytest.approx(0.0, abs=1e-12)
-    assert (near, d1, d2) == pytest.approx((1.0, 1.0, 1.0), abs=1e-12)
+    assert (d1, d2) == pytest.approx((1.0, 1.0), abs=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
-# orbits family, planar
+# orbits family, a planar family (continued in 3-D with z = 0)
 # --------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def planar_km(tmp_path_factory):
@@ -121,9 +122,9 @@ def test_family_km_s_members_converted_by_hand(planar_km):
     assert payload["seed_amplitude_nd"] == pytest.approx(0.01, rel=1e-15)
     assert len(payload["members"]) == 3
     for m in payload["members"]:
-        nd = np.array(m["state_nd"])
-        assert np.allclose(m["state"][:2], nd[:2] * L_KM, rtol=1e-15, atol=0)
-        assert np.allclose(m["state"][2:], nd[2:] * L_KM / T_S, rtol=1e-14, atol=0)
+        nd, dim = state_of(m, "_nd"), state_of(m)
+        assert np.allclose(dim[:3], nd[:3] * L_KM, rtol=1e-15, atol=0)
+        assert np.allclose(dim[3:], nd[3:] * L_KM / T_S, rtol=1e-14, atol=0)
         assert m["period"] == pytest.approx(m["period_nd"] * T_S, rel=1e-14)
         for key in ("max_distance", "min_distance_primary", "min_distance_secondary"):
             assert m[key] == pytest.approx(m[f"{key}_nd"] * L_KM, rel=1e-15)
@@ -138,7 +139,7 @@ def test_family_seed_amplitude_read_in_km(planar_km):
     km, _ = planar_km["km-s"]
     nd, _ = planar_km["nd"]
     for a, b in zip(km["members"], nd["members"]):
-        assert np.allclose(a["state_nd"], b["state"], rtol=1e-10, atol=1e-12)
+        assert np.allclose(state_of(a, "_nd"), state_of(b), rtol=1e-10, atol=1e-12)
         assert a["period_nd"] == pytest.approx(b["period"], rel=1e-10)
     assert nd["units"]["units"] == "nd"
     assert all(m["period"] == m["period_nd"] for m in nd["members"])
@@ -163,7 +164,7 @@ def test_family_csv_stays_nondimensional_and_says_so(planar_km):
 def test_family_min_distances_against_scipy(planar_km):
     payload, _ = planar_km["km-s"]
     for m in payload["members"]:
-        d1, d2 = min_distances(m["state_nd"], m["period_nd"], MU)
+        d1, d2 = min_distances(state_of(m, "_nd"), m["period_nd"], MU)
         assert m["min_distance_primary_nd"] == pytest.approx(d1, abs=1e-10)
         assert m["min_distance_secondary_nd"] == pytest.approx(d2, abs=1e-10)
         # an orbit about L4 passes inside the unit distance of L4 from each body
@@ -207,7 +208,6 @@ def test_vertical_family_km_day(tmp_path, capsys):
         d1, d2 = min_distances(state, period, MU)
         assert float(row["min_distance_primary"]) == pytest.approx(d1, abs=1e-10)
         assert float(row["min_distance_secondary"]) == pytest.approx(d2, abs=1e-10)
-        assert float(row["min_primary_distance"]) == pytest.approx(min(d1, d2), abs=1e-10)
         assert m["min_distance_secondary"] == pytest.approx(d2 * L_KM, abs=1e-10 * L_KM)
 
 

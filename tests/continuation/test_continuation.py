@@ -56,16 +56,19 @@ def scipy_orbit(state, period, mu, samples=None):
 
 
 def relative_closure(state, period, mu):
+    state = np.asarray(state, float)
     final = scipy_orbit(state, period, mu)[-1]
-    l4 = np.array([0.5 - mu, math.sqrt(3.0) / 2.0, 0.0, 0.0])
+    l4 = reference.l4(mu, spatial=state.size == 6)
     return np.linalg.norm(final - state) / np.linalg.norm(state - l4)
 
 
 def difference_stability_index(state, period, mu, h=1e-6):
-    """(trace M - 2) / 2 of the monodromy M by central differences of the scipy flow."""
+    """(trace M - 2) / 2 of the monodromy M by central differences of the scipy flow (of its
+    in-plane 4x4 block for a 6-state in the plane z = vz = 0: the in-plane index)."""
     trace = 0.0
-    for j in range(4):
-        e = np.zeros(4)
+    n = len(state)
+    for j in ([0, 1, 3, 4] if n == 6 else range(4)):
+        e = np.zeros(n)
         e[j] = h
         plus = scipy_orbit(np.asarray(state) + e, period, mu)[-1]
         minus = scipy_orbit(np.asarray(state) - e, period, mu)[-1]
@@ -143,7 +146,7 @@ def test_long_family_earth_moon_stops_at_resonance():
     for m in fam.members[::4] + (fam.members[-1],):
         assert relative_closure(m.state, m.period, EARTH_MOON) < 1e-9
     # between members the pair never left the unit circle or crossed a q <= 4 value
-    nu = fam.stability_indices
+    nu = fam.column("in_plane_index")
     assert np.all((nu > 0.0) & (nu < 1.0))
 
 
@@ -160,7 +163,10 @@ def test_short_family_mu_0001_stops_at_plus_one(step):
     # for mu = 0.001 the short family grows to huge orbits (period -> 2 pi) until the nontrivial
     # multipliers reach +1; whatever the step, it stops there instead of sliding onto another branch
     fam = continuation.follow_family(0.001, "short", count=300, step=step)
-    assert fam.stop_kind in ("turning", "bifurcation") and "+1" in fam.stop_reason
+    # (a turning point: a fold, or the pitchfork where the family meets its mirror image
+    # about L5, 'reached_family'; or a located +1 crossing)
+    assert fam.stop_kind in ("turning", "reached_family", "bifurcation")
+    assert fam.stop_event in ("fold", "pitchfork", "branch-point") and "+1" in fam.stop_reason
     last = fam.members[-1]
     # within the touch distance 1e-4 of +1, by a difference monodromy of the scipy flow
     assert difference_stability_index(last.state, last.period, 0.001) > 1.0 - 1.2e-4
@@ -347,7 +353,9 @@ def test_mass_ratio_continuation_bad_input(earth_moon_orbit, kwargs, match):
 def read_csv(path):
     lines = [line for line in open(path).read().splitlines() if not line.startswith("#")]
     names = lines[0].split(",")
-    rows = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    # the 'complex_quadruplet' and 'symmetric' columns are True/False
+    rows = np.array([[{"True": 1.0, "False": 0.0}.get(v, None) if v in ("True", "False")
+                      else float(v) for v in line.split(",")] for line in lines[1:]])
     return {name: rows[:, k] for k, name in enumerate(names)}
 
 
@@ -363,8 +371,10 @@ def test_csv_written_and_read_back(short_family, tmp_path):
     data = read_csv(path)
     assert len(data["period"]) == len(short_family.members)
     assert np.allclose(data["period"], short_family.periods, rtol=0, atol=0)
-    assert np.allclose(np.column_stack([data[k] for k in ("x", "y", "vx", "vy")]), short_family.states,
-                       rtol=0, atol=0)
+    assert np.allclose(np.column_stack([data[k] for k in ("x", "y", "z", "vx", "vy", "vz")]),
+                       short_family.states, rtol=0, atol=0)
+    # a planar family: z = vz = 0 up to the corrector's rounding
+    assert np.abs(short_family.states[:, [2, 5]]).max() < 1e-15
     assert list(os.listdir(tmp_path)) == ["family.csv"]
 
 
@@ -392,7 +402,8 @@ def test_interrupted_csv_write_leaves_nothing(short_family, tmp_path, monkeypatc
     body = [line for line in lines if not line.startswith("#")]
     assert body[0] == ",".join(continuation.CSV_COLUMNS)
     assert len(body) == 1 + len(short_family.members)
-    assert float(body[-1].split(",")[5]) == short_family.members[-1].period
+    period = continuation.CSV_COLUMNS.index("period")
+    assert float(body[-1].split(",")[period]) == short_family.members[-1].period
 
 
 def test_plot(short_family, tmp_path):
@@ -400,8 +411,8 @@ def test_plot(short_family, tmp_path):
     from orbits.plumbing.figures import new_axes, save_figure
 
     axes = short_family.plot()
-    assert len(axes) == 2
-    ax_orb, ax_tc = axes
+    assert len(axes) == 3
+    ax_orb, _, ax_nu = axes
     n = len(short_family.members)
     # one drawn orbit per member, closed (scipy agrees on the end point), around L4
     first = ax_orb.lines[0].get_xydata()
@@ -409,37 +420,39 @@ def test_plot(short_family, tmp_path):
     assert np.allclose(first[0], first[-1], atol=1e-9)
     assert np.allclose(first[0], short_family.members[0].state[:2], atol=0)
     assert np.allclose(ax_orb.lines[n].get_xydata()[0], [0.5 - EARTH_MOON, math.sqrt(3) / 2])
-    # the period against the Jacobi constant, the last member marked with the stop kind
-    assert np.array_equal(ax_tc.lines[0].get_xdata(), short_family.jacobi_constants)
-    assert np.array_equal(ax_tc.lines[0].get_ydata(), short_family.periods)
-    assert "stop: resonance" in [t.get_text() for t in ax_tc.get_legend().get_texts()]
+    # the stability indices against the Jacobi constant, titled with the stop kind
+    assert np.array_equal(ax_nu.lines[0].get_xdata(), short_family.jacobi_constants)
+    assert np.array_equal(ax_nu.lines[0].get_ydata(), short_family.column("indices")[:, 0])
+    assert "stop: resonance" in ax_nu.get_title()
     out = tmp_path / "family.png"
     save_figure(axes[0].figure, out)
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20000
     assert os.listdir(tmp_path) == ["family.png"]
     # on given axes: the same Axes come back, drawn on
-    given = new_axes(2)
+    given = new_axes(3)
     assert list(short_family.plot(ax=given, samples=50)) == list(given)
     assert len(given[0].lines) == n + 3
-    with pytest.raises(InputError, match="pair of Axes"):
+    with pytest.raises(InputError, match="three Axes"):
         short_family.plot(ax=given[0])
 
 
 def test_to_dict_is_the_cli_json(short_family):
     out = short_family.to_dict()
+    # the keys of every family, planar or spatial
     assert list(out) == ["mass_ratio", "family", "count", "stop_kind", "stop_event",
-                         "stop_reason", "resonance", "members"]
+                         "stop_reason", "resonance", "reached_family", "members",
+                         "bifurcations", "warnings"]
     assert out["count"] == len(short_family.members) and out["resonance"] == [1, 3]
     assert out["stop_event"] == "resonance 1/3"
+    assert [b["event"] for b in out["bifurcations"]] == ["resonance 1/3"]
     member = out["members"][-1]
-    assert list(member) == ["state", "period", "jacobi_constant", "max_distance",
-                            "closure_error", "stability_index", "rotation_number",
-                            "monodromy_eigenvalues", "iterations", "min_distance_primary",
-                            "min_distance_secondary"]
+    assert list(member) == list(continuation.CSV_COLUMNS)
     last = short_family.members[-1]
-    assert member["monodromy_eigenvalues"] == [[v.real, v.imag] for v in last.monodromy_eigenvalues]
-    assert member["state"] == list(last.state) and member["period"] == last.period
+    assert [member[k] for k in ("stability_index_1", "stability_index_2")] == list(last.indices)
+    assert member["in_plane_index"] == last.in_plane_index
+    assert [member[k] for k in ("x", "y", "z", "vx", "vy", "vz")] == list(last.state)
+    assert member["period"] == last.period
     json.dumps(out, allow_nan=False)
 
 
@@ -476,35 +489,29 @@ def fake(nu, jacobi=3.0):
     return types.SimpleNamespace(nu=np.atleast_1d(np.asarray(nu, float)), jacobi_constant=jacobi)
 
 
+def indexed(nu):
+    """A stand-in orbit with a vector of stability indices."""
+    return types.SimpleNamespace(stability=types.SimpleNamespace(
+        indices=np.atleast_1d(np.asarray(nu, float))))
+
+
 def test_event_classifier_on_index_vectors():
-    clf = events.EventClassifier(4, indices=lambda o: o.nu)
+    clf = events.EventClassifier(4)
     # a second index crossing cos(2 pi / 3) = -1/2 is found and named
-    event = clf.classify(fake([0.3, -0.48]), fake([0.31, -0.52]))
-    assert event.kind == "crossing" and event.component == 1
-    assert (event.critical.p, event.critical.q) == (1, 3)
+    ((_, j, c),) = clf.crossings([0.3, -0.48], [0.31, -0.52])
+    assert j == 1 and (c.p, c.q) == (1, 3) and events.kind_of(c) == "resonance 1/3"
     # two crossings in one step: the one nearer the old member comes first (0.01 from 0 vs
     # 0.02 from -1/2)
-    event = clf.classify(fake([0.01, -0.48]), fake([-0.01, -0.52]))
-    assert (event.critical.p, event.critical.q) == (1, 4) and event.component == 0
+    first, second = clf.crossings([0.01, -0.48], [-0.01, -0.52])
+    assert (first[2].p, first[2].q) == (1, 4) and first[1] == 0
+    assert (second[2].p, second[2].q) == (1, 3) and second[1] == 1
     # too large a change of either index is refused, unless it crosses
-    assert clf.step_problem(fake([0.2, 0.7]), fake([0.2, 0.77])) is not None
-    assert clf.step_problem(fake([0.2, 0.7]), fake([0.2, 0.74])) is None
-    assert clf.step_problem(fake([0.2, 0.1]), fake([0.2, -0.1])) is None  # crosses 0
+    assert clf.step_problem(indexed([0.2, 0.7]), indexed([0.2, 0.77]), 0.1) is not None
+    assert clf.step_problem(indexed([0.2, 0.7]), indexed([0.2, 0.74]), 0.1) is None
+    assert clf.step_problem(indexed([0.2, 0.1]), indexed([0.2, -0.1]), 0.1) is None  # crosses 0
     # near +1 the allowed change is half the gap, never below the touch distance
-    assert clf.step_problem(fake([0.99]), fake([0.996])) is not None
-    assert clf.step_problem(fake([0.99]), fake([0.994])) is None
-    # a touch of -1 within 1e-4 ends the family at once; of +1 (a tangency: a pitchfork
-    # announces itself so, by a turning point and no crossing) only after TOUCH_MEMBERS members
-    assert clf.classify(fake([-0.9999]), fake([-0.99995], 2.9)).kind == "touch"
-    for _ in range(events.TOUCH_MEMBERS):
-        assert clf.classify(fake([0.9999]), fake([0.99995], 2.9)) is None
-    assert clf.classify(fake([0.9999]), fake([0.99995], 2.9)).kind == "touch"
-    clf = events.EventClassifier(4, indices=lambda o: o.nu)
-    assert clf.classify(fake([0.5], 3.0), fake([0.51], 2.9)) is None
-    assert clf.classify(fake([0.51], 2.9), fake([0.52], 2.95)).kind == "turning"
-    # a first member already off the unit circle
-    stop = clf.first_member(fake([1.2]))
-    assert stop.kind == "bifurcation" and stop.resonance == (0, 1)
+    assert clf.step_problem(indexed([0.99]), indexed([0.996]), 0.1) is not None
+    assert clf.step_problem(indexed([0.99]), indexed([0.994]), 0.1) is None
 
 
 def test_locate_on_a_known_function():
@@ -544,13 +551,16 @@ def test_cli_family(tmp_path, capsys):
     assert cli.main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["count"] == 6 and out["stop_kind"] == "count"
-    assert all(len(m["monodromy_eigenvalues"]) == 4 for m in out["members"])
+    # both indices of every member: in-plane and out-of-plane (a planar family in 3-D)
+    assert all(math.isfinite(m["in_plane_index"]) and math.isfinite(m["out_of_plane_index"])
+               for m in out["members"])
     data = read_csv(csv_path)
     assert np.allclose(data["jacobi_constant"], [m["jacobi_constant"] for m in out["members"]])
     assert "# command: orbits family --mass-ratio 0.001 --family long" in csv_path.read_text()
     assert png_path.stat().st_size > 20000
     for m in out["members"][::2]:
-        assert relative_closure(np.array(m["state"]), m["period"], 0.001) < 1e-9
+        state = np.array([m[k] for k in ("x", "y", "z", "vx", "vy", "vz")])
+        assert relative_closure(state, m["period"], 0.001) < 1e-9
 
 
 def test_cli_family_bad_input(tmp_path, capsys):
@@ -570,6 +580,7 @@ def test_cli_family_bad_output_directory_before_any_work(tmp_path, capsys, monke
         raise AssertionError("the continuation ran before the output paths were checked")
 
     monkeypatch.setattr(continuation, "follow_family", no_work)
+    monkeypatch.setattr(continuation, "follow_spatial_family", no_work)
     paths = {"--csv": str(tmp_path / "f.csv"), "--plot": str(tmp_path / "f.png")}
     paths[option] = str(tmp_path / "missing" / os.path.basename(paths[option]))
     argv = ["family", "--family", "long", "--count", "3", "--csv", paths["--csv"],

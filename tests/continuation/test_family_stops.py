@@ -12,13 +12,11 @@ frequencies in closed form.
 """
 
 import math
-import types
-
 import numpy as np
 import pytest
 
 from orbits import continuation
-from orbits.continuation import arclength, events
+from orbits.continuation import arclength
 from orbits.continuation.arclength import CorrectorSettings
 
 from reference import cr3bp as reference
@@ -26,37 +24,8 @@ from reference import cr3bp as reference
 SUN_JUPITER = 9.53881151934512e-4
 
 
-def fake(nu, jacobi=3.0):
-    return types.SimpleNamespace(nu=np.atleast_1d(np.asarray(nu, float)), jacobi_constant=jacobi)
-
-
-def test_turning_is_a_sign_change_of_the_jacobi_rate():
-    clf = events.EventClassifier(4, indices=lambda o: o.nu)
-    # with the rates given, the Jacobi constant's differences do not matter: dC/ds flips sign
-    # on the step (a turning point inside it), or it does not
-    assert clf.classify(fake(0.5, 3.0), fake(0.51, 2.9), (-1.0, -0.5)) is None
-    assert clf.classify(fake(0.51, 2.9), fake(0.52, 2.95), (-0.5, -0.1)) is None
-    assert clf.classify(fake(0.52, 2.95), fake(0.53, 2.96), (-0.1, 0.2)).kind == "turning"
-    # an index tangent to +1 (no crossing, no turning) ends the family after TOUCH_MEMBERS
-    clf = events.EventClassifier(4, indices=lambda o: o.nu)
-    kinds = [clf.classify(fake(0.99995), fake(0.99996), (-1.0, -1.0))
-             for _ in range(events.TOUCH_MEMBERS + 1)]
-    assert kinds[:-1] == [None] * events.TOUCH_MEMBERS and kinds[-1].kind == "touch"
-    assert kinds[-1].critical.q == 1
-
-
-def test_turning_stop_sentences():
-    orbit = types.SimpleNamespace(jacobi_constant=1.7949, period=6.2817,
-                                  stability=types.SimpleNamespace(index=0.9999995))
-    symmetric = events.EventClassifier.turning_stop(63, orbit, 4.6e-6)
-    assert symmetric.kind == "turning" and "mirror image" in symmetric.reason
-    assert "pitchfork" in symmetric.reason and "+1" in symmetric.reason
-    fold = events.EventClassifier.turning_stop(63, orbit, 0.3)
-    assert "fold" in fold.reason and "pitchfork" not in fold.reason
-
-
 def hand_jacobi(state, mu):
-    x, y, vx, vy = state
+    x, y, vx, vy = np.asarray(state)[[0, 1, 3, 4]] if len(state) == 6 else state
     r1, r2 = math.hypot(x + mu, y), math.hypot(x - 1.0 + mu, y)
     return x * x + y * y + 2.0 * (1.0 - mu) / r1 + 2.0 * mu / r2 - vx * vx - vy * vy
 
@@ -69,7 +38,8 @@ def test_jacobi_rate_is_the_derivative_along_the_family():
     orbit_state, period = fam.members[-1].state, fam.members[-1].period
     from orbits.periodic import correct_orbit
 
-    orbit = correct_orbit(orbit_state, period, mu, fix="jacobi", tol=1e-11)
+    assert np.abs(orbit_state[[2, 5]]).max() < 1e-15  # planar (z = vz = 0 up to rounding)
+    orbit = correct_orbit(orbit_state[[0, 1, 3, 4]], period, mu, fix="jacobi", tol=1e-11)
     tau = arclength.tangent(orbit)
     settings = CorrectorSettings(1e-11, 12, 1e-12, 1e-12)
     h = 1e-3
@@ -85,7 +55,9 @@ def x_axis_crossings(state, period, mu):
     """(t, x, vx) at every crossing of y = 0 over one period, scipy, secant-refined."""
     times = np.linspace(0.0, period, 2001)
     traj = reference.flow(state, period, mu, rtol=1e-13, atol=1e-14, times=times)
-    out = []
+    # an orbit starting on the x-axis (the pitchfork orbit, corrected on the fixed set y = 0,
+    # vx = 0 of the x-axis symmetry) crosses it at t = 0
+    out = [(0.0, state[0], state[2])] if abs(state[1]) < 1e-12 else []
     for k in np.nonzero(traj[:-1, 1] * traj[1:, 1] < 0.0)[0]:
         a, b = times[k], times[k + 1]
         ya, yb = traj[k, 1], traj[k + 1, 1]
@@ -100,6 +72,12 @@ def x_axis_crossings(state, period, mu):
     return out
 
 
+def planar(member):
+    """The planar state (x, y, vx, vy) of a member continued in 3-D with z = vz = 0."""
+    assert abs(member.state[2]) < 1e-15 and abs(member.state[5]) < 1e-15
+    return member.state[[0, 1, 3, 4]]
+
+
 def scipy_index(state, period, mu):
     """(trace M - 2) / 2 of the scipy monodromy (variational equations, rtol 1e-13)."""
     _, monodromy = reference.flow(state, period, mu, stm=True, rtol=1e-13, atol=1e-14)
@@ -110,24 +88,26 @@ def scipy_index(state, period, mu):
 def test_sun_jupiter_short_family_ends_where_it_meets_its_mirror_image():
     mu = SUN_JUPITER
     fam = continuation.follow_family(mu, "short", count=300, step=0.05)
-    assert fam.stop_kind == "turning" and fam.stop_event == "pitchfork"
+    # the turning point, at an orbit symmetric about the x-axis: the family reaches its mirror
+    # image (the L5 short family) at a pitchfork
+    assert fam.stop_kind == "reached_family" and fam.stop_event == "pitchfork"
     # the linear limit: rotation number omega_long / omega_short (0.0807)
     w_long, w_short = reference.l4_frequencies(mu)
     assert fam.rotation_numbers[0] == pytest.approx(w_long / w_short, abs=1e-4)
     # no q <= 4 resonance: by the scipy monodromy every sampled member has 0 < nu < 1, so
     # theta/2pi lies in (0, 1/4), where no p/q with q <= 4 is (the closest, 1/4, is nu = 0)
     for m in fam.members[::8]:
-        nu = scipy_index(m.state, m.period, mu)
+        nu = scipy_index(planar(m), m.period, mu)
         assert 0.85 < nu < 1.0 and math.acos(nu) / (2 * math.pi) < 0.09
     last = fam.members[-1]
     # the last member: nu = +1 (tangency) by the scipy monodromy ...
-    assert scipy_index(last.state, last.period, mu) == pytest.approx(1.0, abs=2e-6)
+    assert scipy_index(planar(last), last.period, mu) == pytest.approx(1.0, abs=2e-6)
     # ... and it crosses the x-axis perpendicularly, twice (symmetric about it): vx = 0 there,
     # against vx of 0.04 at the same crossing of the member two before
-    crossings = x_axis_crossings(last.state, last.period, mu)
+    crossings = x_axis_crossings(planar(last), last.period, mu)
     assert len(crossings) == 2
     assert max(abs(vx) for _, _, vx in crossings) < 1e-4
-    before = x_axis_crossings(fam.members[-3].state, fam.members[-3].period, mu)
+    before = x_axis_crossings(planar(fam.members[-3]), fam.members[-3].period, mu)
     assert max(abs(vx) for _, _, vx in before) > 1e-2
     # the crossings are near perihelion (0.083 from the Sun) and aphelion, e = 0.92, a = 1
     # (regression values from this package, not an independent reference)

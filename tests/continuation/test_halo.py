@@ -16,9 +16,9 @@ from scipy.integrate import solve_ivp
 
 from reference import cr3bp as reference
 from orbits.model import cr3bp
-from orbits.continuation import bifurcation as bif
 from orbits.continuation.axial import follow_reversible_family
-from orbits.continuation.events import MAX_INDEX_CHANGE, resonance_values
+from orbits.continuation import events
+from orbits.continuation.events import MAX_INDEX_CHANGE
 
 MU = 0.012150585609624
 # (x, y, z, vx, vy, vz) -> (x, -y, z, -vx, vy, -vz) with t -> -t, and the rotation about the
@@ -128,7 +128,7 @@ def _member(*indices):
 
 
 def test_index_check_holds_an_approach_back_except_at_the_last_step():
-    check = bif.index_problem(resonance_values(4), last_step=1e-4)
+    check = events.EventClassifier(4, last_step=1e-4).step_problem
     # 2e-3 from +1 and moving by 1.5e-3 towards it without crossing: more than half the gap
     old, new = _member(-0.3, 0.998), _member(-0.3, 0.9995)
     assert check(old, new, 1e-2) is not None

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from orbits.continuation import arclength, bifurcation as bif
-from orbits.continuation.spatial_follow import follow_spatial_family, planar_seed
+from orbits.continuation.follow import follow_spatial_family, planar_seed
 from orbits.periodic.spatial_stability import spatial_stability
 
 from reference import cr3bp as reference

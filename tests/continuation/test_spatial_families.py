@@ -17,8 +17,8 @@ import pytest
 from scipy.linalg import expm
 
 from reference import cr3bp as reference
-from orbits.continuation.spatial import bifurcations_csv_text, family_csv_text, CSV_COLUMNS
-from orbits.continuation.spatial_follow import (follow_spatial_family, planar_seed,
+from orbits.continuation.family import bifurcations_csv_text, family_csv_text, CSV_COLUMNS
+from orbits.continuation.follow import (follow_spatial_family, planar_seed,
                                                 switch_branch, vertical_seed)
 from orbits.periodic import correct_orbit
 from orbits.periodic.spatial_stability import index_pair, spatial_stability

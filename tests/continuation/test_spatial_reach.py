@@ -14,7 +14,7 @@ import pytest
 
 from reference import cr3bp as reference
 from orbits.continuation import arclength
-from orbits.continuation.spatial_follow import (follow_spatial_family, switch_branch,
+from orbits.continuation.follow import (follow_spatial_family, switch_branch,
                                                 vertical_seed)
 from orbits.periodic import correct_orbit
 from orbits.periodic.symmetric import image_distance, orbit_distance, symmetry_error

@@ -76,6 +76,13 @@ def test_convergence_table(products):
         assert np.all(np.diff(np.log10(sel["closure_error"])) < -1.0)
 
 
+def lifted(state):
+    """A planar state (x, y, vx, vy) as the 6-state (x, y, 0, vx, vy, 0) the continuation
+    records."""
+    x, y, vx, vy = (float(v) for v in state)
+    return [x, y, 0.0, vx, vy, 0.0]
+
+
 def test_family_tables_seeded_by_the_series_and_verified(products):
     out, _ = products
     for family in ("long", "short"):
@@ -86,13 +93,15 @@ def test_family_tables_seeded_by_the_series_and_verified(products):
         orbit = build_model(EARTH_MOON, family, 9).orbit(0.01)
         params = next(line for line in comments(path) if line.startswith("# parameters: "))
         assert f"seed_period={float(orbit.period)}" in params
-        assert str([float(v) for v in orbit.state]) in params
+        assert str(lifted(orbit.state)) in params
         for member in table:
-            x0 = np.array([float(member[k]) for k in ("x", "y", "vx", "vy")])
+            # a planar family, continued in 3-D with z = vz = 0
+            x0 = np.array([float(member[k]) for k in ("x", "y", "z", "vx", "vy", "vz")])
+            assert abs(x0[2]) < 1e-15 and abs(x0[5]) < 1e-15
             t = float(member["period"])
             end = reference.flow(x0, t, EARTH_MOON, rtol=1e-13, atol=1e-14)
-            assert np.linalg.norm(end - x0) / np.linalg.norm(x0 - reference.l4(EARTH_MOON)) \
-                < 1e-9
+            assert np.linalg.norm(end - x0) / np.linalg.norm(
+                x0 - reference.l4(EARTH_MOON, spatial=True)) < 1e-9
             c = reference.jacobi_constant(x0, EARTH_MOON)
             assert abs(float(member["jacobi_constant"]) - c) <= JACOBI_ULPS * np.spacing(c)
 
@@ -218,7 +227,7 @@ def test_cli_family_seeds_with_the_series(tmp_path, capsys):
     assert cli.main(argv) == 0
     orbit = build_model(EARTH_MOON, "short", 9).orbit(0.02)
     params = next(line for line in comments(path) if line.startswith("# parameters: "))
-    assert str([float(v) for v in orbit.state]) in params
+    assert str(lifted(orbit.state)) in params
     assert f"seed_period={float(orbit.period)}" in params
     first = read_table(path)[0]
     # the series seed is within the series' accuracy of the corrected first member
