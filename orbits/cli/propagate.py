@@ -19,7 +19,7 @@ import argparse
 
 import numpy as np
 
-from ..model import cr3bp, spatial
+from ..model import cr3bp
 from ..plumbing.cli import Report, add_json, check_outputs, finite_float, int_option, number_list
 from ..plumbing.errors import InputError, NumericalFailure
 from .common import (add_frame, add_mass_ratio, add_tolerances, add_units, approach_lines,
@@ -187,7 +187,7 @@ def run(args):
 
 def _outputs(args, mu, un, frame, system, state, duration, res, radii, approach):
     """The JSON payload and the text lines of a successful propagation."""
-    jacobi = cr3bp.jacobi_constant if len(state) == 4 else spatial.jacobi_constant
+    jacobi = cr3bp.jacobi_constant
     c0, c1 = float(jacobi(state, mu)), float(jacobi(res.state, mu))
     final = un.state_to(frame.states(res.state, res.time, mu))
     payload = {

@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from ..plumbing.checks import check_finite, check_number, check_state, check_states
+from ..plumbing.checks import check_finite, check_number, check_states
 from .problem import CR3BP
 from ..plumbing.errors import InputError
 
@@ -126,24 +126,37 @@ def l4_state(mass_ratio):
 
 
 def effective_potential(position, mass_ratio):
-    """Omega(x, y) = (x^2 + y^2)/2 + (1 - mu)/r1 + mu/r2 at positions ``(..., 2)`` (synodic)."""
+    """Omega = (x^2 + y^2)/2 + (1 - mu)/r1 + mu/r2 at synodic positions ``(..., 2)`` or
+    ``(..., 3)``."""
     mu = check_mass_ratio(mass_ratio)
     p = check_finite("position", position)
-    if p.ndim == 0 or p.shape[-1] != 2:
-        raise InputError(f"position must have shape (..., 2) for (x, y), got shape {p.shape}")
-    return CR3BP(mu, 2).potential(p)
+    if p.ndim == 0 or p.shape[-1] not in (2, 3):
+        raise InputError(f"position must have shape (..., 2) for (x, y) or (..., 3) for "
+                         f"(x, y, z), got shape {p.shape}")
+    return CR3BP(mu, p.shape[-1]).potential(p)
+
+
+def check_any_states(states, name="state"):
+    """Finite planar ``(..., 4)`` or spatial ``(..., 6)`` states as a float array."""
+    s = check_finite(name, states)
+    if s.ndim == 0 or s.shape[-1] not in (4, 6):
+        raise InputError(f"{name} must have shape (..., 4) for (x, y, vx, vy) or (..., 6) for "
+                         f"(x, y, z, vx, vy, vz), got shape {s.shape}")
+    return s
 
 
 def jacobi_constant(state, mass_ratio):
-    """Jacobi constant C = 2 Omega - v^2 of states ``(..., 4)`` in the synodic frame."""
-    s = check_states(state)
-    return CR3BP(check_mass_ratio(mass_ratio), 2).first_integral(s)
+    """Jacobi constant C = 2 Omega - |v|^2 of synodic states ``(..., 4)`` or ``(..., 6)``."""
+    s = check_any_states(state)
+    return CR3BP(check_mass_ratio(mass_ratio), s.shape[-1] // 2).first_integral(s)
 
 
 def acceleration(state, mass_ratio):
-    """Time derivative (vx, vy, ax, ay) of a synodic state (4,) (the model's field)."""
+    """Time derivative of synodic states ``(..., 4)`` or ``(..., 6)``: (v, grad Omega +
+    Coriolis), the model's field."""
     mu = check_mass_ratio(mass_ratio)
-    return CR3BP(mu, 2).field(check_state(state))
+    s = check_any_states(state)
+    return CR3BP(mu, s.shape[-1] // 2).field(s)
 
 
 def l4_hessian(mass_ratio):

@@ -44,28 +44,6 @@ def l4_state(mass_ratio):
     return CR3BP(cr3bp.check_mass_ratio(mass_ratio), 3).equilibrium
 
 
-def effective_potential(position, mass_ratio):
-    """Omega(x, y, z) at synodic positions ``(..., 3)``."""
-    mu = cr3bp.check_mass_ratio(mass_ratio)
-    p = check_finite("position", position)
-    if p.ndim == 0 or p.shape[-1] != 3:
-        raise InputError(f"position must have shape (..., 3) for (x, y, z), got shape {p.shape}")
-    return CR3BP(mu, 3).potential(p)
-
-
-def jacobi_constant(state, mass_ratio):
-    """Jacobi constant C = 2 Omega - |v|^2 of synodic states ``(..., 6)``."""
-    s = check_spatial_states(state)
-    return CR3BP(cr3bp.check_mass_ratio(mass_ratio), 3).first_integral(s)
-
-
-def acceleration(state, mass_ratio):
-    """Time derivative (vx, vy, vz, ax, ay, az) of synodic states ``(..., 6)`` (the model's
-    field)."""
-    mu = cr3bp.check_mass_ratio(mass_ratio)
-    return CR3BP(mu, 3).field(check_spatial_states(state))
-
-
 def l4_jacobian(mass_ratio):
     """6x6 Jacobian of the synodic field at L4 (closed form; z decouples with z'' = -z)."""
     hess = cr3bp.l4_hessian(mass_ratio)

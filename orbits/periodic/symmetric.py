@@ -15,7 +15,8 @@ import numpy as np
 
 from ..integrate import propagate
 from ..model.problem import CR3BP
-from ..model.spatial import acceleration, l4_state
+from ..model.cr3bp import acceleration
+from ..model.spatial import l4_state
 from ..plumbing.errors import InputError
 from ..plumbing.results import Result
 

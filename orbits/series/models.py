@@ -45,7 +45,7 @@ import math
 
 import numpy as np
 
-from ..model import cr3bp, spatial
+from ..model import cr3bp
 from ..plumbing.checks import check_finite, check_positive
 from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import issue_warnings
@@ -62,10 +62,8 @@ __all__ = ["SeriesModel", "SeriesOrbit", "build_model", "build_vertical_model"]
 #: a few hundred bytes each.
 VERDICT_CACHE_SIZE = 1024
 
-#: The force expansion and the frame module (principal axes, Jacobi constant) of each
-#: dimension of the problem.
+#: The force expansion of each dimension of the problem.
 _EXPANSIONS = {2: planar_expansion.force_expansion, 3: spatial_expansion.force_expansion}
-_FRAMES = {2: cr3bp, 3: spatial}
 
 
 @dataclass(frozen=True)
@@ -222,8 +220,8 @@ class SeriesModel:
         return (state, rate) if rates else state
 
     def _to_synodic(self, state):
-        frame = _FRAMES[self.relations.mode.dimension]
-        return frame.principal_to_synodic(state, self.mass_ratio, self.expansion.master)
+        return cr3bp.principal_transform(state, self.mass_ratio, self.expansion.master,
+                                         inverse=True)
 
     def state(self, amplitude, phase=0.0):
         """Synodic state(s) at phase(s) tau = w t (radians): (x, y, vx, vy) for a planar
@@ -305,7 +303,7 @@ class SeriesModel:
         if samples:
             phases = 2.0 * math.pi * np.arange(samples) / samples
             traj = self._to_synodic(self._principal_state(eps, phases))
-        jacobi = _FRAMES[self.relations.mode.dimension].jacobi_constant(state, self.mass_ratio)
+        jacobi = cr3bp.jacobi_constant(state, self.mass_ratio)
         return SeriesOrbit(self.mass_ratio, eps, w, 2.0 * math.pi / w, state, float(jacobi),
                            phases, traj, warnings, predicted)
 

@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-from ..model import spatial
+from ..model import cr3bp
+from ..model.problem import CR3BP
 from ..plumbing.checks import check_finite, check_integer, check_positive
 from ..plumbing.errors import InputError, NumericalFailure
 from ..plumbing.results import Result
@@ -333,14 +334,9 @@ def equation_defect(states, rates, period, mass_ratio):
     if s.ndim != 2 or s.shape[-1] not in (4, 6) or r.shape != s.shape:
         raise InputError(f"states and rates must both have shape (n, 4) or (n, 6), got "
                          f"{s.shape} and {r.shape}")
-    if s.shape[-1] == 4:
-        zero = np.zeros((len(s), 1))
-        full = np.hstack([s[:, :2], zero, s[:, 2:], zero])
-        f = spatial.acceleration(full, mass_ratio)[:, [0, 1, 3, 4]]
-        size = np.linalg.norm(full[0] - spatial.l4_state(mass_ratio))
-    else:
-        f = spatial.acceleration(s, mass_ratio)
-        size = np.linalg.norm(s[0] - spatial.l4_state(mass_ratio))
+    model = CR3BP(cr3bp.check_mass_ratio(mass_ratio), s.shape[-1] // 2)
+    f = model.field(s)
+    size = model.distance_from_equilibrium(s[0])
     if not size > 0.0:
         raise InputError("states[0] must differ from L4 (the closure error is relative to it)")
     return float(period * math.sqrt(np.mean(np.sum((r - f) ** 2, axis=1))) / size)

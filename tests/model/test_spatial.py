@@ -26,20 +26,20 @@ def test_acceleration_matches_hand_written_field(mass_ratio):
     rng = np.random.default_rng(1)
     states = l4(mass_ratio) + rng.normal(scale=0.2, size=(20, 6))
     expected = np.array([field(0, s, mass_ratio) for s in states])
-    assert np.allclose(spatial.acceleration(states, mass_ratio), expected, rtol=1e-13, atol=1e-14)
+    assert np.allclose(cr3bp.acceleration(states, mass_ratio), expected, rtol=1e-13, atol=1e-14)
     # the plane z = 0 is the planar problem
     planar = states[0, [0, 1, 3, 4]]
     assert np.allclose(cr3bp.acceleration(planar, mass_ratio),
-                       spatial.acceleration(np.insert(np.insert(planar, 2, 0), 5, 0),
+                       cr3bp.acceleration(np.insert(np.insert(planar, 2, 0), 5, 0),
                                             mass_ratio)[[0, 1, 3, 4]], rtol=1e-14)
 
 
 def test_jacobi_constant_is_conserved_and_closed_form_at_l4(mass_ratio):
     mu = mass_ratio
-    assert spatial.jacobi_constant(l4(mu), mu) == pytest.approx(3 - mu * (1 - mu), abs=1e-14)
+    assert cr3bp.jacobi_constant(l4(mu), mu) == pytest.approx(3 - mu * (1 - mu), abs=1e-14)
     y0 = l4(mu) + np.array([0.01, -0.02, 0.05, 0.003, 0.0, -0.01])
     sol = solve_ivp(field, (0, 10), y0, method="DOP853", rtol=1e-12, atol=1e-12, args=(mu,))
-    c = spatial.jacobi_constant(sol.y.T, mu)
+    c = cr3bp.jacobi_constant(sol.y.T, mu)
     assert np.ptp(c) < 1e-11
     assert abs(c[0] - 2.9) < 0.2  # a real number, not a constant of the code
 
@@ -110,11 +110,11 @@ def test_frames_round_trip():
 
 def test_bad_input():
     with pytest.raises(InputError, match="shape"):
-        spatial.jacobi_constant([1, 2, 3, 4, 5], EARTH_MOON)
+        cr3bp.jacobi_constant([1, 2, 3, 4, 5], EARTH_MOON)
     with pytest.raises(InputError, match="Routh"):
         spatial_expansion.force_expansion(0.04, 3)
     with pytest.raises(InputError, match="mass_ratio"):
-        spatial.acceleration(np.zeros(6), 0.0)
+        cr3bp.acceleration(np.zeros(6), 0.0)
     with pytest.raises(InputError, match="states and rates"):
         verdict.equation_defect(np.ones((3, 6)), np.zeros((3, 4)), 1.0, EARTH_MOON)
 
@@ -143,7 +143,7 @@ def test_symmetric_correction_from_the_linear_mode(mass_ratio):
     orbit = correct_orbit(guess, 2 * math.pi, mu, symmetry="z")
     assert orbit.shooting == "z" and orbit.closure_error < 1e-10
     assert orbit.state[5] == pytest.approx(0, abs=1e-14)
-    assert orbit.jacobi_constant == pytest.approx(spatial.jacobi_constant(guess, mu), abs=1e-13)
+    assert orbit.jacobi_constant == pytest.approx(cr3bp.jacobi_constant(guess, mu), abs=1e-13)
     sol = solve_ivp(field, (0, orbit.period), orbit.state, method="DOP853", rtol=1e-13,
                     atol=1e-13, args=(mu,), dense_output=True)
     closure = np.linalg.norm(sol.y[:, -1] - orbit.state) / np.linalg.norm(orbit.state - l4(mu))

@@ -263,7 +263,7 @@ def test_orbit_result_interface():
                                                                                       rel=1e-13)
     text = json.dumps(orbit.to_dict(), allow_nan=False)
     assert len(json.loads(text)["state"]) == 6
-    assert orbit.jacobi_constant == spatial.jacobi_constant(orbit.state, EARTH_MOON)
+    assert orbit.jacobi_constant == cr3bp.jacobi_constant(orbit.state, EARTH_MOON)
 
 
 def test_order_one_meets_no_divisor():
