@@ -46,6 +46,10 @@ PLANAR_STOP_AT = ("bifurcation", "resonance")
 
 #: Largest number of members: each costs a few corrections (about a second); 10^4 is hours.
 MAX_COUNT = 10_000
+#: Default bound on the members: the Earth-Moon axial family reaches its pitchfork at member
+#: 424, the Sun-Jupiter short family its end at 139; the vertical family has no stop event
+#: and runs to the bound (about 15 s for 1000 members).
+DEFAULT_COUNT = 1000
 SPATIAL_FAMILIES = ("long", "short", "vertical", "axial")
 #: Default seed amplitude (nondimensional): small enough for the series seed to be accurate.
 SEED_AMPLITUDE = 0.01
@@ -80,8 +84,10 @@ def add_arguments(p):
     p.add_argument("--bifurcations", metavar="PATH",
                    help="also write the located bifurcations to this CSV")
     p.add_argument("--count", type=int_option("--count", low=2, high=MAX_COUNT, why="time"),
-                   default=40, metavar="N",
-                   help=f"maximum number of members, 2 <= N <= {MAX_COUNT} (default 40)")
+                   default=DEFAULT_COUNT, metavar="N",
+                   help=f"maximum number of members, 2 <= N <= {MAX_COUNT} (default "
+                        f"{DEFAULT_COUNT}: a family runs to its natural end, its stop event, "
+                        "and this bounds one that has none)")
     p.add_argument("--step", type=finite_float("--step", low=MIN_STEP, high=1.0),
                    default=0.02, metavar="S",
                    help=f"largest pseudo-arclength step in (state, period), {MIN_STEP:g} <= S "
@@ -290,7 +296,9 @@ def run_spatial(args):
         outputs[args.plot] = figures.figure_bytes(axes[0].figure, args.plot)
     files.atomic_write_group(outputs)
     payload = fam.to_dict()
-    payload["members"] = [values_in_units(m, un) for m in payload["members"]]
+    impacts = inside_bodies(fam.members, system)
+    payload["members"] = [dict(values_in_units(m, un), inside_body=impacts.get(k, ""))
+                          for k, m in enumerate(payload["members"])]
     for b in payload["bifurcations"]:
         b["member"] = values_in_units(b["member"], un)
     payload.update(frame="synodic", csv=args.csv, plot=args.plot,
@@ -308,4 +316,46 @@ def run_spatial(args):
                f"z amplitude {b.member.z_amplitude:.6g} (bracket {b.bracket:.1e})"
                for b in fam.bifurcations),
              f"stop ({fam.stop_kind}): {fam.stop_reason}"]
-    return Report(payload, lines, fam.warnings)
+    warnings = [*fam.warnings, *_impact_warnings(impacts, system, fam.family)]
+    payload["warnings"] = warnings
+    return Report(payload, lines, tuple(warnings))
+
+
+def inside_bodies(members, system):
+    """{member index: body name} of the members passing inside a body of ``system`` (its
+    radius from the catalogue; nothing without a system).  The CR3BP knows no radii: such an
+    orbit is a solution of the equations, but not a motion the body allows."""
+    if system is None:
+        return {}
+    radii = ((system.primary, system.radius_primary_km / system.length_km, "min_distance_primary"),
+             (system.secondary, system.radius_secondary_km / system.length_km,
+              "min_distance_secondary"))
+    out = {}
+    for k, m in enumerate(members):
+        inside = [name for name, radius, key in radii if getattr(m, key) < radius]
+        if inside:
+            out[k] = "+".join(inside)
+    return out
+
+
+def _impact_warnings(impacts, system, family):
+    """One warning naming the members that pass inside a body (by body)."""
+    if not impacts:
+        return []
+    by_body = {}
+    for k, body in impacts.items():
+        by_body.setdefault(body, []).append(k)
+    parts = [f"{len(ks)} member{'s' if len(ks) > 1 else ''} inside the {body} (members "
+             f"{_ranges(ks)})" for body, ks in by_body.items()]
+    return [f"{family} family: " + "; ".join(parts) + f": closer to the centre than its "
+            f"radius ({system.name} catalogue); the orbits solve the CR3BP but hit the body"]
+
+
+def _ranges(indices):
+    """'3-7, 9' from [3, 4, 5, 6, 7, 9]."""
+    spans, start = [], indices[0]
+    for a, b in zip(indices, indices[1:] + [None]):
+        if b != a + 1:
+            spans.append(f"{start}" if start == a else f"{start}-{a}")
+            start = b
+    return ", ".join(spans)

@@ -131,3 +131,29 @@ def test_flags_that_would_be_ignored_are_refused(tmp_path, capsys, argv, flag):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and flag in err
     assert not (tmp_path / "f.csv").exists()
+
+
+@pytest.mark.slow
+def test_axial_family_runs_to_its_pitchfork_and_flags_the_members_inside_the_moon(tmp_path,
+                                                                                   capsys):
+    # by default a family runs to its natural end: the Earth-Moon axial family to the
+    # pitchfork on the L1 halo family, whose orbits pass inside the Moon
+    path = tmp_path / "axial.csv"
+    assert main(["family", "--system", "earth-moon", "--family", "axial", "--csv", str(path),
+                 "--json"]) == 0
+    out = capsys.readouterr()
+    payload = json.loads(out.out)
+    assert payload["stop_kind"] == "reached_family" and payload["stop_event"] == "reached-family"
+    inside = [k for k, m in enumerate(payload["members"]) if m["inside_body"] == "Moon"]
+    assert inside and inside[-1] == len(payload["members"]) - 1  # the pitchfork orbit hits it
+    assert any("inside the Moon" in w for w in payload["warnings"]) and "inside the Moon" in out.err
+    # independently: the last member, integrated by scipy on the hand-written field, comes
+    # closer to the Moon's centre than its radius (1737.4 km of 384400 km), and the first does
+    # not
+    moon = np.array([1.0 - MU, 0.0, 0.0])
+    for m, closer in ((payload["members"][-1], True), (payload["members"][0], False)):
+        state = [m[f"{k}_nd"] for k in JPL[:6]]
+        times = np.linspace(0.0, m["period_nd"], 4001)
+        traj = reference.flow(state, m["period_nd"], MU, times=times)
+        nearest = np.min(np.linalg.norm(traj[:, :3] - moon, axis=1))
+        assert (nearest < 1737.4 / 384400.0) == closer
