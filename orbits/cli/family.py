@@ -53,6 +53,10 @@ DEFAULT_COUNT = 1000
 SPATIAL_FAMILIES = ("long", "short", "vertical", "axial")
 #: Default seed amplitude (nondimensional): small enough for the series seed to be accurate.
 SEED_AMPLITUDE = 0.01
+#: Smallest seed amplitude: the relative rounding of a state about 1 is eps/amplitude, and the
+#: correction accepts residuals of at most 1e-8 (four times the noise), so 1e-7 is the floor;
+#: a decade above it.
+MIN_SEED_AMPLITUDE = 1e-6
 #: Smallest largest step: the controller halves the step down to 1/1024 of it, and members
 #: closer than about 1e-11 (the correction's threshold) in (X0, T) repeat each other.
 MIN_STEP = 1e-6
@@ -148,9 +152,14 @@ def values_in_units(record, un, quantities=MEMBER_QUANTITIES):
 def _inputs_nd(args, un):
     """(seed amplitude, max distance) of the command line, nondimensional (the seed amplitude
     defaults to :data:`SEED_AMPLITUDE`, nondimensional in every unit system)."""
-    return (SEED_AMPLITUDE if args.seed_amplitude is None
-            else un.from_("length", args.seed_amplitude),
-            None if args.max_distance is None else un.from_("length", args.max_distance))
+    seed = SEED_AMPLITUDE if args.seed_amplitude is None \
+        else un.from_("length", args.seed_amplitude)
+    if seed < MIN_SEED_AMPLITUDE:
+        raise InputError(f"--seed-amplitude must be at least {MIN_SEED_AMPLITUDE:g} "
+                         f"nondimensional ({un.to('length', MIN_SEED_AMPLITUDE):.6g} in --units "
+                         f"{un.name}), got {args.seed_amplitude!r}: closer to L4 the rounding of "
+                         "the state dominates the correction's residual")
+    return seed, None if args.max_distance is None else un.from_("length", args.max_distance)
 
 
 def _csv_units(un):

@@ -387,13 +387,24 @@ def _terminating_signals_raise():
             signal.signal(sig, old)
 
 
+def _check_environment():
+    """Refuse settings of the environment that numba would turn into a failure deep inside
+    the first compiled call."""
+    threads = os.environ.get("NUMBA_NUM_THREADS")
+    if threads is not None and not (threads.strip().isdigit() and int(threads) > 0):
+        raise InputError(f"the environment variable NUMBA_NUM_THREADS must be a positive "
+                         f"integer, got {threads!r}")
+
+
 def build_parser(prog, description, commands, selected=None):
     """The program's parser; only the ``selected`` command's module is imported and gets its
     options (the others are listed by their summaries)."""
-    parser = OneLineParser(prog=prog, description=description)
+    # no abbreviations: a mistyped "--sta" is refused by name, not read as "--state"
+    parser = OneLineParser(prog=prog, description=description, allow_abbrev=False)
     sub = parser.add_subparsers(metavar="COMMAND", parser_class=OneLineParser, dest="command")
     for name, command in commands.items():
-        p = sub.add_parser(name, help=command.summary, description=command.summary)
+        p = sub.add_parser(name, help=command.summary, description=command.summary,
+                           allow_abbrev=False)
         if name == selected:
             module = importlib.import_module(command.module)
             if module.__doc__:
@@ -428,11 +439,17 @@ def main(prog, description, commands, argv=None):
 
 def _main(prog, description, commands, argv):
     argv = list(sys.argv[1:] if argv is None else argv)
+    for stream in (sys.stdout, sys.stderr):  # a non-UTF-8 file name is echoed, escaped
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):
+            pass
     selected = _selected(argv, commands)
     if selected is not None:
         for option, count in commands[selected].number_options:
             argv = gather_numbers(argv, option, count)
     try:
+        _check_environment()
         args = build_parser(prog, description, commands, selected).parse_args(argv)
         if not hasattr(args, "run"):
             build_parser(prog, description, commands).print_help(sys.stderr)

@@ -379,7 +379,9 @@ def atomic_write_group(texts):
     InputError
         Two paths of the group that are the same file.
     """
-    items = [(os.fspath(path), text if isinstance(text, bytes) else text.encode("utf-8"))
+    # backslashreplace: a non-UTF-8 file name echoed in a provenance line stays readable
+    items = [(os.fspath(path), text if isinstance(text, bytes)
+              else text.encode("utf-8", "backslashreplace"))
              for path, text in texts.items()]
     outputs = inspect_group(path for path, _ in items)
     pending = []  # (temporary, output) not yet renamed
@@ -414,7 +416,7 @@ def atomic_write_group(texts):
 
 def atomic_write_text(path, text):
     """Write ``text`` (UTF-8, newlines as given) to ``path``; see :func:`atomic_write_group`."""
-    return atomic_write_bytes(path, text.encode("utf-8"))
+    return atomic_write_bytes(path, text.encode("utf-8", "backslashreplace"))
 
 
 def provenance_header(title, command, parameters, extra=()):

@@ -18,6 +18,12 @@ from robustness_helpers import PYTHON_NAME_RE, run_in_process
       "--jacobi-constant", "3"], "--jacobi-constant applies to --fix jacobi"),
     (["propagate", "--state", "0.5", "0.8", "0", "0", "--time", "1", "--max-steps",
       "99999999999999999999"], "--max-steps"),
+    # an abbreviated flag is not read as the full one (it gave "--state needs 4 or 6 numbers")
+    (["correct", "--sta", "0.5", "0.8", "0", "0", "--period", "6"], "--state"),
+    (["family", "--family", "long", "--seed-amplitude", "1e-12", "--csv", "f.csv"],
+     "--seed-amplitude must be at least 1e-06"),
+    (["correct", "--state", "0.5", "0.8", "0", "0", "--period", "1e-300"],
+     "period must be finite and >= 1e-06"),
 ])
 def test_refusals_name_the_flag_and_the_exact_bound(argv, expected):
     status, out, err, _ = run_in_process(orbits.cli.main, argv)
@@ -66,3 +72,27 @@ def test_an_internal_error_is_one_line_naming_the_exception(monkeypatch):
     monkeypatch.setenv(toolkit.INTERNAL_TRACEBACK, "1")
     with pytest.raises(TypeError):
         toolkit.main("prog", "", commands, ["broken"])
+
+
+def test_a_bad_numba_thread_count_is_an_input_error(monkeypatch):
+    # numba would fail inside the first compiled call ("numerical failure: Number of threads
+    # specified must be > 0"): the environment is checked first, exit 2
+    monkeypatch.setenv("NUMBA_NUM_THREADS", "0")
+    status, out, err, _ = run_in_process(orbits.cli.main, ["systems"])
+    assert status == 2 and out == "" and "NUMBA_NUM_THREADS must be a positive integer" in err
+
+
+def test_a_non_utf8_file_name_is_written_and_echoed(tmp_path):
+    # a file name that is not UTF-8 is a file like any other: written, and echoed escaped on
+    # stdout and in the provenance lines (it was "numerical failure: 'utf-8' codec can't
+    # encode character '\\udcff'")
+    import os
+    import subprocess
+    name = os.fsencode(str(tmp_path)) + b"/traj\xff.csv"
+    proc = subprocess.run([sys.executable, "-m", "orbits", "l4", "--amplitude", "0.02",
+                           "--samples", "4", "--csv", name], capture_output=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert os.path.exists(name) and b"traj\\udcff.csv" in proc.stdout
+    with open(name, "rb") as fh:
+        text = fh.read().decode("utf-8")  # the provenance lines stay valid UTF-8
+    assert "traj\\udcff.csv" in text and len(text.splitlines()) > 4
