@@ -35,7 +35,7 @@ import math
 
 import numpy as np
 
-from ..plumbing.checks import check_finite, check_number, check_states
+from ..plumbing.checks import check_any_states, check_finite, check_number, check_states
 from .problem import CR3BP
 from ..plumbing.errors import InputError
 
@@ -134,15 +134,6 @@ def effective_potential(position, mass_ratio):
         raise InputError(f"position must have shape (..., 2) for (x, y) or (..., 3) for "
                          f"(x, y, z), got shape {p.shape}")
     return CR3BP(mu, p.shape[-1]).potential(p)
-
-
-def check_any_states(states, name="state"):
-    """Finite planar ``(..., 4)`` or spatial ``(..., 6)`` states as a float array."""
-    s = check_finite(name, states)
-    if s.ndim == 0 or s.shape[-1] not in (4, 6):
-        raise InputError(f"{name} must have shape (..., 4) for (x, y, vx, vy) or (..., 6) for "
-                         f"(x, y, z, vx, vy, vz), got shape {s.shape}")
-    return s
 
 
 def jacobi_constant(state, mass_ratio):

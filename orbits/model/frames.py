@@ -34,7 +34,7 @@ state).  Planar states are ``(x, y, vx, vy)``, spatial ``(x, y, z, vx, vy, vz)``
 
 import numpy as np
 
-from ..plumbing.checks import check_finite, check_number
+from ..plumbing.checks import check_any_states, check_finite, check_number
 from ..plumbing.errors import InputError
 
 ORIGINS = ("barycentre", "primary", "secondary")
@@ -58,14 +58,6 @@ def _origin_offset(origin, mass_ratio, dim):
         mu = check_mass_ratio(mass_ratio)
         offset[0] = -mu if key == "primary" else 1.0 - mu
     return offset
-
-
-def _states(state, name="state"):
-    s = check_finite(name, state)
-    if s.ndim == 0 or s.shape[-1] not in (4, 6):
-        raise InputError(f"{name} must have shape (..., 4) or (..., 6) for planar (x, y, vx, vy) "
-                         f"or spatial (x, y, z, vx, vy, vz) states, got shape {s.shape}")
-    return s
 
 
 def _angles(time, theta0, shape):
@@ -159,7 +151,7 @@ def synodic_to_inertial(state, time, theta0=0.0, origin="barycentre", mass_ratio
     -------
     ndarray, same shape as ``state``
     """
-    s = _states(state)
+    s = check_any_states(state)
     offset = _origin_offset(origin, mass_ratio, s.shape[-1] // 2)
     return _rotate(s - offset, _angles(time, theta0, s.shape[:-1]), True)
 
@@ -167,7 +159,7 @@ def synodic_to_inertial(state, time, theta0=0.0, origin="barycentre", mass_ratio
 def inertial_to_synodic(state, time, theta0=0.0, origin="barycentre", mass_ratio=None):
     """Inertial states (frame and origin as in :func:`synodic_to_inertial`) to synodic
     barycentric states; the exact inverse of :func:`synodic_to_inertial`."""
-    s = _states(state)
+    s = check_any_states(state)
     offset = _origin_offset(origin, mass_ratio, s.shape[-1] // 2)
     return _rotate(s, _angles(time, theta0, s.shape[:-1]), False) + offset
 

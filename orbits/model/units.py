@@ -32,7 +32,7 @@ astropy (optional, the ``units`` extra) is never required: when a value is an
 
 import numpy as np
 
-from ..plumbing.checks import check_finite, shown
+from ..plumbing.checks import check_any_states, check_finite, shown
 from ..plumbing.errors import InputError
 from .systems import AU_KM, DAY_S, JULIAN_YEAR_S, get_system
 
@@ -207,14 +207,6 @@ def to_units(value, quantity, system, units="nd", to_quantity=False):
     return float(out) if out.ndim == 0 else out
 
 
-def _state_parts(state, name="state"):
-    s = check_finite(name, state)
-    if s.ndim == 0 or s.shape[-1] not in (4, 6):
-        raise InputError(f"{name} must have shape (..., 4) or (..., 6) for planar or spatial "
-                         f"states, got shape {s.shape}")
-    return s, s.shape[-1] // 2
-
-
 def state_to_units(state, system, units="nd", to_quantity=False):
     """Nondimensional states ``(..., 4)`` or ``(..., 6)`` to ``units`` (a unit system).
 
@@ -223,7 +215,8 @@ def state_to_units(state, system, units="nd", to_quantity=False):
     (a Quantity array cannot mix units).
     """
     check_units(units)
-    s, dim = _state_parts(state)
+    s = check_any_states(state)
+    dim = s.shape[-1] // 2
     with np.errstate(over="ignore"):
         pos = _finite(s[..., :dim] * scale("length", units, system), "state", units, state)
         vel = _finite(s[..., dim:] * scale("velocity", units, system), "state", units, state)
@@ -250,7 +243,8 @@ def state_from_units(state, system, units="nd", velocity=None):
                              f"(..., 3), got {pos.shape} and {vel.shape}")
         return np.concatenate([pos, vel], axis=-1)
     check_units(units)
-    s, dim = _state_parts(state)
+    s = check_any_states(state)
+    dim = s.shape[-1] // 2
     with np.errstate(over="ignore"):
         out = np.concatenate([s[..., :dim] / scale("length", units, system),
                               s[..., dim:] / scale("velocity", units, system)], axis=-1)

@@ -146,6 +146,15 @@ def check_state(state, name="state"):
     return arr
 
 
+def check_any_states(states, name="state"):
+    """Finite planar ``(..., 4)`` or spatial ``(..., 6)`` states as a float array."""
+    s = check_finite(name, states)
+    if s.ndim == 0 or s.shape[-1] not in (4, 6):
+        raise InputError(f"{name} must have shape (..., 4) or (..., 6): planar (x, y, vx, vy) "
+                         f"or spatial (x, y, z, vx, vy, vz) states, got shape {s.shape}")
+    return s
+
+
 def check_states(states, name="state"):
     """Finite planar states of shape (..., 4) as a float array."""
     arr = check_finite(name, states)
