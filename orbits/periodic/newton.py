@@ -256,9 +256,6 @@ def newton(model, state, period, conditions, shooting="full", free_period=True, 
             raise failure(f"differential correction diverged (scaled residual grew from "
                           f"{min(residuals):.3g} to {norm:.3g} in {iterations} iterations; "
                           f"integration noise {noise:.3g})", norm)
-        if not np.any(step) and noise > 0.0:
-            # every component within the threshold's margin: step on those above the noise
-            step, sigma_min, rank = rank_aware_step(jmat, res, noise)
         if not np.any(step):
             raise failure(f"differential correction stalled: the scaled residual {norm:.3g} > "
                           f"threshold {threshold:.3g} has no component the Jacobian resolves "
