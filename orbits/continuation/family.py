@@ -146,6 +146,22 @@ class Member(Result):
         """JSON data: the keys :data:`CSV_COLUMNS` (the same for every family)."""
         return jsonable(dict(zip(CSV_COLUMNS, self.csv_row())))
 
+    @classmethod
+    def from_dict(cls, data):
+        """The member of :meth:`to_dict`'s data (a NaN index came back as None)."""
+        def number(key):
+            value = data[key]
+            return math.nan if value is None else float(value)
+
+        return cls(np.array([number(k) for k in CSV_COLUMNS[:6]]), number("period"),
+                   number("jacobi_constant"),
+                   np.array([number("stability_index_1"), number("stability_index_2")]),
+                   bool(data["complex_quadruplet"]), number("in_plane_index"),
+                   number("out_of_plane_index"), number("z_amplitude"), number("max_distance"),
+                   number("closure_error"), data["symmetric"], int(data["iterations"]),
+                   number("arclength"), number("min_distance_primary"),
+                   number("min_distance_secondary"))
+
     def csv_row(self):
         # the order of CSV_COLUMNS: state, jacobi_constant, period, ...
         return [*map(float, self.state), self.jacobi_constant, self.period,
@@ -197,7 +213,17 @@ class Bifurcation(Result):
     def to_dict(self):
         return jsonable({"kind": self.kind, "event": self.event, "p": self.p, "q": self.q,
                          "component": self.component, "member": self.member.to_dict(),
-                         "index_before": self.index_before, "bracket": self.bracket})
+                         "index_before": self.index_before, "bracket": self.bracket,
+                         "tangent": self.tangent})
+
+    @classmethod
+    def from_dict(cls, data):
+        """The bifurcation of :meth:`to_dict`'s data (without the corrected orbit, which
+        :func:`orbits.periodic.correct_orbit` rebuilds from the member's state)."""
+        tangent = data.get("tangent")
+        return cls(data["kind"], int(data["p"]), int(data["q"]), int(data["component"]),
+                   Member.from_dict(data["member"]), int(data["index_before"]),
+                   float(data["bracket"]), None if tangent is None else np.array(tangent, float))
 
     def csv_row(self):
         m = self.member
@@ -289,7 +315,22 @@ class Family(Result):
                          "reached_family": self.reached_family,
                          "members": [m.to_dict() for m in self.members],
                          "bifurcations": [b.to_dict() for b in self.bifurcations],
-                         "warnings": list(self.warnings)})
+                         "warnings": list(self.warnings), "parameters": self.parameters})
+
+    @classmethod
+    def from_dict(cls, data):
+        """The family of :meth:`to_dict`'s data: a JSON round trip gives an equal family."""
+        return cls(float(data["mass_ratio"]), data["family"],
+                   tuple(Member.from_dict(m) for m in data["members"]),
+                   tuple(Bifurcation.from_dict(b) for b in data["bifurcations"]),
+                   data["stop_kind"], data["stop_reason"], dict(data.get("parameters", {})),
+                   tuple(data.get("warnings", ())), data.get("reached_family", ""),
+                   data.get("stop_event", ""))
+
+    def __post_init__(self):
+        # the parameters as JSON data (lists, not tuples; None for NaN), so that they read
+        # back equal
+        object.__setattr__(self, "parameters", jsonable(dict(self.parameters)))
 
     def csv_text(self, command=None):
         return family_csv_text(self, command)

@@ -442,7 +442,7 @@ def test_to_dict_is_the_cli_json(short_family):
     # the keys of every family, planar or spatial
     assert list(out) == ["mass_ratio", "family", "count", "stop_kind", "stop_event",
                          "stop_reason", "resonance", "reached_family", "members",
-                         "bifurcations", "warnings"]
+                         "bifurcations", "warnings", "parameters"]
     assert out["count"] == len(short_family.members) and out["resonance"] == [1, 3]
     assert out["stop_event"] == "resonance 1/3"
     assert [b["event"] for b in out["bifurcations"]] == ["resonance 1/3"]

@@ -297,3 +297,21 @@ def test_from_dict_names_missing_fields_and_ignores_derived_keys():
         orbits.SeriesOrbit.from_dict({k: v for k, v in data.items() if k != "mass_ratio"})
     beam = sandwich.SandwichBeam.from_dict({**sandwich.SandwichBeam().to_dict(), "extra": 1})
     assert results.results_equal(beam, sandwich.SandwichBeam())
+
+
+def test_family_json_round_trip_gives_an_equal_family():
+    # the vertical family passes its 1/4 resonance at about member 16: members, a located
+    # bifurcation (with its tangent) and the parameters all come back equal
+    from orbits.continuation import follow_spatial_family, vertical_seed
+    from orbits.continuation.family import Family
+
+    mu = 0.012150585609624
+    fam = follow_spatial_family(mu, "vertical", *vertical_seed(mu, 0.05), count=20, step=0.05)
+    assert fam.bifurcations and fam.members
+    rebuilt = round_trip(fam)
+    assert result_differences(fam, rebuilt) == []
+    assert isinstance(rebuilt, Family) and rebuilt.bifurcations[0].tangent.shape == (7,)
+    # and the comparison sees a changed member
+    moved = json.loads(json.dumps(fam.to_dict(), allow_nan=False))
+    moved["members"][3]["x"] += 1e-15
+    assert result_differences(fam, Family.from_dict(moved)) != []
