@@ -57,7 +57,8 @@ class PeriodicOrbit(Result):
     period : float
         Period in synodic time units (2 pi = one revolution of the primaries).
     jacobi_constant : float
-        ``C = 2 Omega - |v|^2`` of ``state``.
+        ``C = 2 Omega - |v|^2`` of ``state`` (the model's first integral; NaN for a model
+        without one).
     closure_error : float
         ``|X(T) - X0| / |X0 - X_L4|`` over the full period at the returned state.
     iterations : int
@@ -272,7 +273,8 @@ def newton(model, state, period, conditions, shooting="full", free_period=True, 
 
     _check_not_multiple(model, x0, t, amp, rtol, atol, iterations, residuals[-1])
     return PeriodicOrbit(
-        state=x0, period=float(t), jacobi_constant=float(model.first_integral(x0)),
+        state=x0, period=float(t), jacobi_constant=(float(model.first_integral(x0)) if hasattr(
+            model, "first_integral") else math.nan),
         closure_error=closure, iterations=iterations, monodromy=mono,
         monodromy_eigenvalues=sorted_eigenvalues(mono), model=model,
         shooting=shooting, residuals=tuple(residuals), closure_noise=float(noise),
@@ -282,7 +284,10 @@ def newton(model, state, period, conditions, shooting="full", free_period=True, 
 def _integral_drift(model, x0, end, amp):
     """``|C(end) - C(X0)| / (|grad C(X0)| amp)``: how far the integration moved the first
     integral, in the units of the rows.  The shooting equations are redundant by one through
-    C, so this drift is the least residual the over-determined system can reach."""
+    C, so this drift is the least residual the over-determined system can reach.  0 for a
+    model without a first integral (no ``integral_excess``)."""
+    if not hasattr(model, "integral_excess"):
+        return 0.0
     change = model.integral_excess(end)[0] - model.integral_excess(x0)[0]
     return abs(change) / (np.linalg.norm(model.first_integral_gradient(x0)) * amp)
 

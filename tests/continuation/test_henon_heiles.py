@@ -8,6 +8,8 @@ the stability index from Hill's equation x'' = -(1 + 2 y(t)) x integrated by sci
 energy of their period-doubling (index -1) found by brentq on that reference.
 """
 
+import math
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -76,3 +78,28 @@ def test_continuation_of_the_y_axis_family_to_its_period_doubling():
     assert bracket <= 1e-10
     assert located.stability.index == pytest.approx(-1.0, abs=1e-8)
     assert located.jacobi_constant == pytest.approx(reference, abs=1e-8)
+
+
+class WithoutIntegral:
+    """The same field with no first integral declared (as a model without one, such as a
+    non-autonomous problem, would be): the corrector needs only the field and the flow."""
+
+    size, equilibrium, symmetries, parameters = 4, np.zeros(4), {}, {}
+    field = staticmethod(hh.HenonHeiles.field)
+    jacobian = staticmethod(hh.HenonHeiles.jacobian)
+
+    def distance_from_equilibrium(self, s):
+        return float(np.linalg.norm(s))
+
+
+def test_a_model_without_a_first_integral_corrects_at_fixed_period():
+    # with the period held, the phase row alone fixes the orbit (no energy row is needed, nor
+    # the integral's drift in the noise): the y-axis orbit of period T(0.1) has energy 0.1
+    model = WithoutIntegral()
+    guess = hh.y_axis_state(0.1) + np.array([0.0, 1e-3, 0.0, 1e-4])
+    orbit = newton(model, guess, hh.y_axis_period(0.1), phase_condition(model, guess),
+                   free_period=False, tol=1e-11, rtol=1e-13, atol=1e-13)
+    assert orbit.period == hh.y_axis_period(0.1) and orbit.closure_error < 1e-10
+    assert math.isnan(orbit.jacobi_constant)  # no first integral to report
+    assert hh.HenonHeiles.first_integral(orbit.state) == pytest.approx(0.1, abs=1e-10)
+    assert np.all(np.abs(orbit.state[[0, 2]]) < 1e-12)
