@@ -40,7 +40,7 @@ def run(args):
 
     check_outputs(plot=args.plot)  # before the computation, not after it
     if any(e <= 0 for e in args.orders):
-        raise InputError(f"--orders must be excitation orders > 0, got "
+        raise InputError(f"--orders must be multiples > 0 of the running speed, got "
                          f"{','.join(f'{e:g}' for e in args.orders)}")
     params = rotor_params(args)
     speeds = np.linspace(0.0, args.max_speed, args.points)
