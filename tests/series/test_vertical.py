@@ -96,9 +96,10 @@ def _sine_residual_rounding(model, trials=3):
 def test_order_25_builds_and_closes(mu):
     model = build_vertical_model(mu, 25)
     assert model.warnings == ()
-    # a centre: the sine-secular residual (4e-11 to 2.1e-9 on an AMD EPYC) is no larger than
-    # what the rounding of the inputs makes of it; a reduced equation that is not a centre
-    # leaves a residual far above that scale (tests/test_series.py: above 1e-3)
+    # a centre: the sine-secular residual (4e-11 to 2.1e-9, depending on the processor's
+    # rounding) is no larger than what the rounding of the inputs makes of it; a reduced
+    # equation that is not a centre leaves a residual far above that scale
+    # (tests/series/test_series.py: above 1e-3)
     assert model.series.relative_sine_residual() <= 3.0 * _sine_residual_rounding(model)
     # the primaries, at distance 1 from L4, bound the force expansion's convergence: the
     # estimate (from decaying norms, 1.13-1.14 here) sits just above 1, past which the orbits'
