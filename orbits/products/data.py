@@ -32,8 +32,6 @@ an interruption between the final renames could leave some files new and the oth
 still whole.
 """
 
-import csv
-import io
 import os
 
 from .. import continuation
@@ -41,6 +39,7 @@ from ..model import cr3bp, systems
 from . import data_spatial, studies
 from ..plumbing import files
 from ..plumbing.errors import InputError
+from ..plumbing.results import csv_text
 from ..series.polynomials import monomials
 from ..series.models import build_model
 
@@ -127,8 +126,7 @@ def third_order_rows(mass_ratio, family):
 
 
 def _third_order_text(mass_ratio, command, parameters):
-    buf = io.StringIO()
-    for line in files.provenance_header(
+    header = files.provenance_header(
             "3rd-order invariant relations and reduced equation of L4 (orbits.products.data)", command,
             parameters,
             [f"mass_ratio={mass_ratio!r}; u = xi, v = xi' on the tangential principal axis at L4 "
@@ -138,15 +136,9 @@ def _third_order_text(mass_ratio, command, parameters):
              "relation paper: the paper's Eq. (42) u'' + S1 u = S2 u^2 + S3 v^2 + S4 u v^2 + "
              "S5 u^3 (S1 = -g_10, the others the g coefficients of the same monomials)",
              "coefficient: numeric engine (orbits.series.relations); sympy: closed forms of "
-             "orbits.series.symbolic.third_order_numeric; difference = coefficient - sympy"]):
-        buf.write(line + "\n")
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(THIRD_ORDER_COLUMNS)
-    for family in cr3bp.FAMILIES:
-        for row in third_order_rows(mass_ratio, family):
-            writer.writerow([repr(v) if isinstance(v, float) else v
-                             for v in (row[c] for c in THIRD_ORDER_COLUMNS)])
-    return buf.getvalue()
+             "orbits.series.symbolic.third_order_numeric; difference = coefficient - sympy"])
+    rows = [row for family in cr3bp.FAMILIES for row in third_order_rows(mass_ratio, family)]
+    return csv_text(header, THIRD_ORDER_COLUMNS, rows)
 
 
 def generate_data(out_dir="data", quick=False, executor=None, progress=None, command=None):

@@ -21,12 +21,11 @@
     (with the pitchfork where it ends).
 """
 
-import csv
-import io
 
 from .. import continuation
 from . import studies
 from ..plumbing import files
+from ..plumbing.results import csv_text
 from ..series.polynomials import monomials
 
 #: The axial family's data product.
@@ -47,21 +46,16 @@ def vertical_third_order_text(mass_ratio, command, parameters):
         for degree in (1, 2, 3):
             for i, j in monomials(degree):
                 value, check = float(numeric[i, j]), float(closed.get((i, j), 0.0))
-                rows.append([name, i, j, repr(value), repr(check), repr(value - check)])
-    buf = io.StringIO()
-    for line in files.provenance_header(
+                rows.append([name, i, j, value, check, value - check])
+    header = files.provenance_header(
             "3rd-order vertical relations and reduced equation of L4 (orbits.products.data)", command,
             parameters,
             [f"mass_ratio={mass_ratio!r}; s = zeta = z, v = zeta' (synodic time); xi, eta on "
              "the principal axes at L4 (orbits.model.spatial, tangential master axis)",
              "relation Pk: coordinate = sum c s^i v^j; g: zeta'' = sum c s^i v^j",
              "coefficient: numeric engine (orbits.series.relations); sympy: closed forms of "
-             "orbits.series.symbolic_vertical.third_order_numeric; difference = coefficient - sympy"]):
-        buf.write(line + "\n")
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(VERTICAL_THIRD_ORDER_COLUMNS)
-    writer.writerows(rows)
-    return buf.getvalue()
+             "orbits.series.symbolic_vertical.third_order_numeric; difference = coefficient - sympy"])
+    return csv_text(header, VERTICAL_THIRD_ORDER_COLUMNS, rows)
 
 
 def spatial_families(mass_ratio, params, progress=None):
