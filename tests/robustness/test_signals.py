@@ -110,6 +110,29 @@ def _interrupted(err):
         and all(line.startswith("orbits: compiling") for line in lines[:-1])
 
 
+def _signal_a_group_write(script, tmp_path, sig, moment):
+    """Run ``script`` (a group write of three 40 MB files into ``tmp_path`` over three old
+    ones) and send ``sig`` when its first temporary file appears, ``moment`` seconds later if
+    given: (old contents, new content, process, whether the signal was sent, stdout,
+    stderr)."""
+    old = {name: f"old {name}\n".encode() for name in ("a.csv", "b.csv", "c.csv")}
+    for name, data in old.items():
+        (tmp_path / name).write_bytes(data)
+    proc = subprocess.Popen([sys.executable, "-c", script, str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=environment())
+    end = time.monotonic() + 30
+    while not glob.glob(str(tmp_path / ".tmp-*")) and proc.poll() is None \
+            and time.monotonic() < end:
+        time.sleep(0.0005)
+    if moment:
+        time.sleep(moment)
+    sent = proc.poll() is None
+    if sent:
+        proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    return old, b"new\n" * (40 * 2**20 // 4), proc, sent, out, err
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
 def test_signal_during_the_data_write_leaves_previous_files_whole(sig, tmp_path):
     """``orbits data --quick`` signalled the moment its group write starts (a temporary file
@@ -157,22 +180,7 @@ def test_signal_during_a_group_write_keeps_every_file_whole(sig, moment, tmp_pat
     """A group write of three 40 MB files, signalled when its first temporary file appears
     or shortly after: each target is wholly old or wholly new; SIGINT removes every
     temporary file."""
-    old = {name: f"old {name}\n".encode() for name in ("a.csv", "b.csv", "c.csv")}
-    for name, data in old.items():
-        (tmp_path / name).write_bytes(data)
-    proc = subprocess.Popen([sys.executable, "-c", GROUP_WRITE, str(tmp_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=environment())
-    end = time.monotonic() + 30
-    while not glob.glob(str(tmp_path / ".tmp-*")) and proc.poll() is None \
-            and time.monotonic() < end:
-        time.sleep(0.0005)
-    if moment:
-        time.sleep(moment)
-    sent = proc.poll() is None
-    if sent:
-        proc.send_signal(sig)
-    proc.communicate(timeout=60)
-    new = b"new\n" * (40 * 2**20 // 4)
+    old, new, proc, sent, _, _ = _signal_a_group_write(GROUP_WRITE, tmp_path, sig, moment)
     for name, data in old.items():
         assert (tmp_path / name).read_bytes() in (data, new)
     if sig == signal.SIGINT:
@@ -335,22 +343,8 @@ MAIN_GROUP_WRITE = textwrap.dedent("""
 def test_sigterm_during_a_group_write_of_the_command_line(moment, tmp_path):
     """SIGTERM from outside (as ``timeout`` sends it) while a command writes three 40 MB files:
     exit 143 with the one line, each file wholly old or wholly new, no ``.tmp-*`` left."""
-    old = {name: f"old {name}\n".encode() for name in ("a.csv", "b.csv", "c.csv")}
-    for name, data in old.items():
-        (tmp_path / name).write_bytes(data)
-    proc = subprocess.Popen([sys.executable, "-c", MAIN_GROUP_WRITE, str(tmp_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=environment())
-    end = time.monotonic() + 30
-    while not glob.glob(str(tmp_path / ".tmp-*")) and proc.poll() is None \
-            and time.monotonic() < end:
-        time.sleep(0.0005)
-    if moment:
-        time.sleep(moment)
-    sent = proc.poll() is None
-    if sent:
-        proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=60)
-    new = b"new\n" * (40 * 2**20 // 4)
+    old, new, proc, sent, out, err = _signal_a_group_write(MAIN_GROUP_WRITE, tmp_path,
+                                                           signal.SIGTERM, moment)
     contents = [(tmp_path / name).read_bytes() for name in old]
     assert all(c in (old[name], new) for c, name in zip(contents, old))
     assert glob.glob(str(tmp_path / ".tmp-*")) == []
