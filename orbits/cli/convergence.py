@@ -23,7 +23,7 @@ KEY_nd, and 'units' names the units.  Errors are relative (nondimensional) in ev
 
 import os
 
-from ..model import cr3bp
+from ..continuation.families import FAMILIES, SERIES_FAMILIES
 from ..plumbing.cli import (Report, add_json, check_outputs, int_option, number_list)
 from .common import add_mass_ratio, add_units, mass_ratio_of, units_of
 from .l4 import MAX_ORDER
@@ -43,7 +43,7 @@ def add_workers(p):
 
 def add_arguments(p):
     add_mass_ratio(p)
-    p.add_argument("--family", required=True, choices=(*cr3bp.FAMILIES, "vertical"),
+    p.add_argument("--family", required=True, choices=SERIES_FAMILIES,
                    help="long, short or vertical")
     p.add_argument("--orders", required=True,
                    type=number_list("--orders", kind=int, max_count=MAX_ORDER),
@@ -126,7 +126,7 @@ def run(args):
                "plot": args.plot, "failed": failed,
                "rows": [values_in_units(jsonable(row), un, ROW_QUANTITIES) for row in rows]}
     errors = "closure_error" + (", period_error" if args.correct else "")
-    name = "vertical family" if args.family == "vertical" else f"{args.family}-period family"
+    name = f"{FAMILIES[args.family].title} family"
     lines = [f"{name}, mu = {mu!r}: {len(rows)} cases written to "
              f"{args.csv}" + (f" ({failed} failed)" if failed else ""),
              f"{'order':>5} {'amplitude' + un.label('length'):>10} {errors}"]

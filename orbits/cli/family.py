@@ -37,12 +37,10 @@ the nondimensional values beside them as KEY_nd ('state_nd', 'period_nd', 'x_nd'
 
 import sys
 
+from ..continuation.families import FAMILIES
 from ..plumbing.errors import InputError
 from ..plumbing.cli import Report, add_json, check_outputs, finite_float, int_option
 from .common import add_mass_ratio, add_units, mass_ratio_of, system_of, units_of
-
-#: The stops of the long and short families without --stop-at (those of ``follow_family``).
-PLANAR_STOP_AT = ("bifurcation", "resonance")
 
 #: Largest number of members: each costs a few corrections (about a second); 10^4 is hours.
 MAX_COUNT = 10_000
@@ -50,7 +48,6 @@ MAX_COUNT = 10_000
 #: 424, the Sun-Jupiter short family its end at 139; the vertical family has no stop event
 #: and runs to the bound (about 15 s for 1000 members).
 DEFAULT_COUNT = 1000
-SPATIAL_FAMILIES = ("long", "short", "vertical", "axial")
 #: Default seed amplitude (nondimensional): small enough for the series seed to be accurate.
 SEED_AMPLITUDE = 0.01
 #: Smallest seed amplitude: the relative rounding of a state about 1 is eps/amplitude, and the
@@ -66,7 +63,7 @@ def add_arguments(p):
     from ..continuation import SEED_ORDER
 
     add_mass_ratio(p)
-    p.add_argument("--family", choices=SPATIAL_FAMILIES,
+    p.add_argument("--family", choices=tuple(FAMILIES),
                    help="long, short (planar, continued as 3-D orbits with z = 0), vertical "
                         "or axial (the family from the vertical family's first branch point)")
     p.add_argument("--spatial", action="store_true",
@@ -208,7 +205,8 @@ def run(args):
 
 def _check_applicable(args):
     """Refuse a flag that the chosen family or mode would ignore."""
-    if args.side is not None and not (args.from_bifurcation or args.family == "axial"):
+    if args.side is not None and not (args.from_bifurcation
+                                      or FAMILIES[args.family].parent is not None):
         raise InputError("--side applies to --family axial and --from-bifurcation (the "
                          "direction to leave a branch point), got it with --family "
                          f"{args.family}")
@@ -257,19 +255,18 @@ def _spatial_family(args, mu, progress, start=None, seed_amplitude=None, max_dis
         orbit, tangent = start
         return c.branch_from(orbit, tangent, step=min(args.step, 0.02), side=side,
                              stop_at=tuple(args.stop_at or ()), family="branch", **options)
-    if args.family in ("long", "short"):
-        state, period = c.planar_seed(mu, args.family, seed_amplitude)
-        stop_at = PLANAR_STOP_AT if args.stop_at is None else tuple(args.stop_at)
-        return c.follow_spatial_family(mu, args.family, state, period, step=args.step,
+    kind = FAMILIES[args.family]
+    stop_at = kind.stop_at if args.stop_at is None else tuple(args.stop_at)
+    if kind.mode is not None:
+        # the vertical series seed is taken at z-amplitude 0.01 at least (the flag's help)
+        state, period = kind.seed(mu, seed_amplitude if kind.planar else
+                                  max(seed_amplitude, 0.01))
+        return c.follow_spatial_family(mu, kind.name, state, period, step=args.step,
                                        stop_at=stop_at, **options)
-    state, period = c.vertical_seed(mu, max(seed_amplitude, 0.01))
-    if args.family == "vertical":
-        return c.follow_spatial_family(mu, "vertical", state, period, step=args.step,
-                                       stop_at=tuple(args.stop_at or ()), **options)
     from ..continuation.axial import follow_axial_family
     return follow_axial_family(mu, step=min(args.step, 0.02), side=side,
                                vertical_step=args.step, vertical_count=MAX_COUNT,
-                               stop_at=tuple(args.stop_at or ()), **options)
+                               stop_at=stop_at, **options)
 
 
 def run_spatial(args):

@@ -29,6 +29,7 @@ Saturn and Jupiter's eccentricity and librate at larger amplitude.
 import math
 
 from ..model import cr3bp
+from ..continuation.families import FAMILIES, SERIES_FAMILIES
 from ..plumbing.cli import Report, add_json, check_outputs, finite_float, int_option
 from ..plumbing.errors import InputError
 from ..integrate.limits import TAYLOR_RTOL_FLOOR, VERIFY_ATOL, VERIFY_RTOL
@@ -50,7 +51,7 @@ def add_arguments(p):
                 "147.42 yr, to compare with the observed Trojans' libration periods of about "
                 "150 yr (Milani 1993).")
     add_mass_ratio(p)
-    p.add_argument("--family", choices=(*cr3bp.FAMILIES, "vertical"), default="long",
+    p.add_argument("--family", choices=SERIES_FAMILIES, default="long",
                    help="long- or short-period planar family of L4, or the vertical family "
                         "(default long)")
     p.add_argument("--order", type=int_option("--order", high=MAX_ORDER,
@@ -142,7 +143,8 @@ def run(args):
     mu = mass_ratio_of(args, l4=True)
     un, frame, system = units_of(args), frame_of(args), system_of(args)
     check_csv_needs_samples(args)
-    if args.family == "vertical" and args.master is not None:
+    kind = FAMILIES[args.family]
+    if not kind.planar and args.master is not None:
         raise InputError("--master applies to the long and short families (the vertical "
                          "family's master coordinate is z)")
     args.master = args.master or "tangential"
@@ -150,7 +152,7 @@ def run(args):
     eps = _amplitude_nd(args, un)
     model = build_model(mu, args.family, args.order, args.master)
     orbit = model.orbit(eps, samples=args.samples or 0)
-    vertical = args.family == "vertical"
+    vertical = not kind.planar
     check = verify_orbit(orbit.state, orbit.period, mu, correct=args.correct,
                          rtol=args.rtol, atol=args.atol)
     warnings = list(orbit.warnings)
@@ -216,7 +218,7 @@ def _figure(args, model, orbit, mu):
 def _lines(args, mu, un, frame, system, orbit, check, model, paper, approach):
     tl = un.label("time")
     names = "x, y, z, vx, vy, vz" if len(orbit.state) == 6 else "x, y, vx, vy"
-    kind = "vertical" if paper is None else f"{args.family}-period"
+    kind = FAMILIES[args.family].title
     master = "z" if paper is None else args.master
     lines = [
         f"L4 {kind} orbit, mu = {mu!r}, order {args.order}, "

@@ -28,27 +28,11 @@ import numpy as np
 from ..periodic.reversible import fixed_set_distance
 from ..periodic.symmetric import image_distance, symmetry_error
 from ..plumbing.errors import NumericalFailure
-from .arclength import corrector_step, system_matrix, unknowns
+from .arclength import corrector_step, system_matrix
 
 #: A first branch member closer than this (relative half-period error) to z-symmetric has
 #: fallen back onto the z-symmetric family it left.
 SYMMETRY_REACHED = 1e-8
-
-
-def off_family(orbit, new, ds, component):
-    """``refuse(trial)`` for :func:`locate` on the step ``orbit`` -> ``new`` (length ``ds``)
-    where index ``component`` crosses: True for a trial orbit that left the family followed,
-    i.e. farther than twice the step from ``orbit`` in (X0, T), or whose other index lies on
-    the other side of +1 than at both ends of the step (the trial slid onto a crossing family,
-    as near the pitchfork where the L4 short family meets the L5 one)."""
-    k = 1 - component
-    a, b = (o.stability.indices[k] - 1.0 for o in (orbit, new))
-
-    def refuse(trial):
-        if np.linalg.norm(unknowns(trial) - unknowns(orbit)) > 2.0 * abs(ds):
-            return True
-        return a * b > 0.0 and a * (trial.stability.indices[k] - 1.0) < 0.0
-    return refuse
 
 
 def branch_direction(orbit, family_tangent):

@@ -43,16 +43,12 @@ from ..plumbing.errors import ContinuationWarning, InputError
 from ..plumbing.results import issue_warnings
 from . import arclength
 from . import bifurcation as bif
-from . import reach
+from . import loop, reach
 from .arclength import MIN_STEP_FRACTION, StepController, StepUnderflow
 from .events import STOP_EVENTS, EventClassifier, kind_of
+from .families import FAMILIES
 from .family import Bifurcation, Family, Member
 from .seed import linear_seed, planar_seed, vertical_seed  # noqa: F401 (re-exported)
-
-#: The stops of :func:`follow_family` (besides its turning point): a planar family ends at its
-#: first bifurcation or resonance.
-PLANAR_STOP_AT = ("bifurcation", "resonance")
-
 
 def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=None,
                   seed_state=None, seed_period=None, seed_amplitude=0.01, max_resonance_order=4,
@@ -129,7 +125,8 @@ def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=Non
     return follow_spatial_family(
         params["mass_ratio"], family, state, params["seed_period"], count=params["count"],
         step=params["step"], symmetric=False, max_resonance_order=max_resonance_order,
-        stop_at=PLANAR_STOP_AT, max_distance=params["max_distance"], tol=params["tol"],
+        stop_at=FAMILIES[family].stop_at, max_distance=params["max_distance"],
+        tol=params["tol"],
         max_iterations=max_iterations, rtol=params["rtol"], atol=params["atol"],
         progress=progress, turning=True, max_jacobi_change=params["max_jacobi_change"],
         _stacklevel=6)
@@ -192,7 +189,8 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         Initial and largest pseudo-arclength step in (X0, T) (halved on failure down to 1/1024
         of it, grown by 1.5 after easy corrections; see :meth:`.events.EventClassifier.step_problem`).
     symmetric : bool or {'xz-plane', 'x-axis'}, optional
-        Use the half-period z-symmetric corrector (default: True for 'vertical'), or follow a
+        Use the half-period z-symmetric corrector (default: the family's in
+        :data:`.families.FAMILIES`, True for 'vertical'), or follow a
         family of orbits with that reversing symmetry (:mod:`orbits.periodic.reversible`; the
         seed must lie near the symmetry's fixed set).
     max_resonance_order : int
@@ -221,8 +219,9 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         a family of reversible orbits, its crossing of the plane (z = 0).
     turning : bool, optional
         For a planar family (a seed with z = vz = 0, general corrector): end where ``dC/ds``
-        changes sign, located on the step (default: for 'long' and 'short', and with 'turning'
-        in ``stop_at``): 'reached_family' at an orbit symmetric about the x-axis (a pitchfork
+        changes sign, located on the step (default: for the families of
+        :data:`.families.FAMILIES` that say so, 'long' and 'short', and with 'turning' in
+        ``stop_at``): 'reached_family' at an orbit symmetric about the x-axis (a pitchfork
         where the family meets its mirror image about L5, :func:`.reach.planar_turning`; the
         end of the short family at small mu), elsewhere a fold: 'turning'.
     max_jacobi_change : float, optional
@@ -251,8 +250,9 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
     collision_radius = checks.check_number("collision_radius", collision_radius, low=0.0)
     if max_jacobi_change is not None:
         max_jacobi_change = checks.check_positive("max_jacobi_change", max_jacobi_change)
+    spec = FAMILIES.get(family)  # None for a branch or a family of the caller's
     if symmetric is None:
-        symmetric = family == "vertical"
+        symmetric = spec is not None and spec.symmetric
     elif isinstance(symmetric, str):
         symmetric = check_reversing(symmetric)
     else:
@@ -281,7 +281,7 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
     # in z and vz, 1e-23 for the linear seed of the Sun-Jupiter short family)
     run.planar = start is None and symmetric is False and \
         not np.any(np.asarray(seed_state, dtype=float)[[2, 5]])
-    if run.planar and (family in ("long", "short") or "turning" in stop_at
+    if run.planar and ((spec is not None and spec.turning) or "turning" in stop_at
                        if turning is None else bool(turning)):
         run.turning = True
         params["turning"] = True
@@ -327,19 +327,22 @@ class _Run:
         if self.max_jacobi_change is not None:
             checks_.insert(0, arclength.jacobi_change_problem(self.max_jacobi_change))
         controller = StepController(step, self.corrector, checks_)
-        s, jacobi_sign = 0.0, 0.0
+        jacobi_sign = 0.0
         rate = arclength.jacobi_slope(orbit, tau) if self.turning else 0.0
         self.add(orbit, 0.0)
+        walk = loop.steps(orbit, tau, controller, self.settings.symmetric)
         while len(self.members) < count:
             try:
-                new, ds = controller.advance(orbit, tau)
+                step_ = next(walk)
             except StepUnderflow as exc:
                 return self.finish("failure", f"the correction failed at the smallest step "
                                               f"{exc.step:.3g} after {len(self.members)} members "
-                                              f"(C = {orbit.jacobi_constant:.12g}): {exc.cause}")
-            tau_new = arclength.tangent(new, self.settings.symmetric, tau)
+                                              f"(C = {self.members[-1].jacobi_constant:.12g}): "
+                                              f"{exc.cause}")
+            orbit, new, tau, ds, s = (step_.old, step_.new, step_.tangent, step_.length,
+                                      step_.arclength)
             if self.turning:
-                rate_new = arclength.jacobi_slope(new, tau_new)
+                rate_new = arclength.jacobi_slope(new, step_.new_tangent)
                 # the turning point ends the family (first): dC/ds changes sign on the step,
                 # or C itself turns back (near a pitchfork the tangent, ill-conditioned, can
                 # swing round so that dC/ds keeps its sign)
@@ -347,7 +350,7 @@ class _Run:
                 if rate * rate_new < 0.0 or back:
                     return self.turn(orbit, new, tau, ds, s)
                 rate = rate_new
-            stop = self.record_crossings(orbit, new, tau, ds, s)
+            stop = self.record_crossings(step_)
             if stop:  # the located orbit is the last member
                 self.add(stop[2].orbit, stop[2].member.arclength)
                 return self.finish(*stop[:2], stop[2].event)
@@ -356,8 +359,7 @@ class _Run:
                 self.add(*stop[2:])
                 return self.finish(*stop[:2])
             change = new.jacobi_constant - orbit.jacobi_constant
-            s += ds
-            member = self.add(new, s)
+            member = self.add(new, s + ds)
             if jacobi_sign and change * jacobi_sign < 0.0 and "turning" in self.stop_at \
                     and not self.turning:  # (a planar family's turning is located above)
                 return self.finish("turning", f"the Jacobi constant turns back at member "
@@ -367,26 +369,18 @@ class _Run:
             stop = self.limits(member, new, max_distance, jacobi_range, radius, branch)
             if stop:
                 return self.finish(*stop)
-            tau, orbit = tau_new, new
-            controller.accepted(new)
         last = self.members[-1]
         return self.finish("count", f"{count} members computed (the last at C = "
                                     f"{last.jacobi_constant:.12g}, z amplitude "
                                     f"{last.z_amplitude:.6g})")
 
-    def record_crossings(self, orbit, new, tau, ds, s):
-        """Locate every critical value crossed on the step; the stop (kind, reason, the
-        Bifurcation) if one of their kinds is in ``stop_at``."""
-        stop = None
-        if orbit.stability.complex_quadruplet and new.stability.complex_quadruplet:
-            return None  # the real part of a complex quadruplet: no multiplier on the circle
-        for _, j, c in self.classifier.crossings(orbit.stability.indices,
-                                                 new.stability.indices):
-            located, s_loc, bracket = arclength.locate(
-                orbit, new, ds, lambda o, j=j, c=c: o.stability.indices[j] - c.value,
-                lambda trial: self.corrector(orbit, tau, trial),
-                refuse=bif.off_family(orbit, new, ds, j))
-            member = Member.from_orbit(located, s + s_loc)
+    def record_crossings(self, step_):
+        """Record every critical value crossed on the step (:func:`.loop.crossings`); the stop
+        (kind, reason, the Bifurcation) if one of their kinds is in ``stop_at``."""
+        orbit, new, tau = step_.old, step_.new, step_.tangent
+        for crossing in loop.crossings(step_, self.classifier, self.corrector):
+            located, c, j = crossing.orbit, crossing.critical, crossing.component
+            member = Member.from_orbit(located, step_.arclength + crossing.arclength)
             kind = kind_of(c)
             c_old, c_loc = orbit.jacobi_constant, located.jacobi_constant
             if c.q == 1 and (c_loc - c_old) * (new.jacobi_constant - c_loc) < 0.0:
@@ -394,15 +388,14 @@ class _Run:
             elif c.q == 1 and isinstance(self.settings.symmetric, str):
                 kind = bif.reversible_kind(located, tau, self.settings.symmetric)
             self.bifurcations.append(Bifurcation(kind, c.p, c.q, j, member, len(self.members),
-                                                 bracket, tau, located))
+                                                 crossing.bracket, tau, located))
             group = "bifurcation" if c.q <= 2 else "resonance"
-            if stop is None and group in self.stop_at:
-                stop = (group, f"{kind} (index {j + 1} = {member.indices[j]:.10g}) at C = "
+            if group in self.stop_at:  # crossings further along the step lie beyond the end
+                return (group, f"{kind} (index {j + 1} = {member.indices[j]:.10g}) at C = "
                                f"{member.jacobi_constant:.12g}, T = {member.period:.12g}, "
                                f"z amplitude {member.z_amplitude:.6g}; stopped there",
                         self.bifurcations[-1])
-                break  # crossings further along the step lie beyond the end
-        return stop
+        return None
 
     def reach(self, orbit, new, tau, ds, s):
         """The 'reached_family' stop (kind, reason, located orbit, arclength) if the step

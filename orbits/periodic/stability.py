@@ -37,6 +37,18 @@ class Stability(Result):
     on_unit_circle: bool
     multipliers: np.ndarray = array_field(complex)
 
+    @property
+    def indices(self):
+        """The nontrivial stability indices as a vector, ``[index]``: the one pair of a
+        planar orbit (the form of :class:`~.spatial_stability.SpatialStability`'s, which the
+        continuation's event classifier reads)."""
+        return np.array([self.index])
+
+    @property
+    def complex_quadruplet(self):
+        """False: one nontrivial pair cannot form a complex quadruplet."""
+        return False
+
 
 def stability(monodromy):
     """Stability index, rotation number and nontrivial multipliers of a monodromy matrix.

@@ -52,6 +52,7 @@ import warnings
 import numpy as np
 
 from ..model import cr3bp
+from ..continuation.families import family_kind
 from ..plumbing import checks, files
 from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import csv_text, read_csv
@@ -274,8 +275,7 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
            for mu in _as_list("mass_ratio", mass_ratio, (int, float, np.number))]
     families = _as_list("family", family, str)
     for fam in families:
-        if fam != "vertical":
-            cr3bp.check_family(fam)
+        family_kind(fam, series=True)
     cr3bp.check_master(master)
     orders = _check_orders(orders)
     amps = _check_amplitudes(amplitudes)

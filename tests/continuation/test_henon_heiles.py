@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from orbits.continuation import arclength
+from orbits.continuation import arclength, loop
+from orbits.continuation.events import EventClassifier
 from orbits.periodic.conditions import combine, jacobi_condition, phase_condition
 from orbits.periodic.newton import newton
 from reference import henon_heiles as hh
@@ -46,27 +47,28 @@ def test_corrected_y_axis_orbit_against_the_quadrature_period():
 
 
 def test_continuation_of_the_y_axis_family_to_its_period_doubling():
+    # the package's loop (loop.steps) and event location (loop.crossings, the classifier of
+    # every L4 family) on the Henon-Heiles model, stopping at the first crossing of -1
     start = correct(hh.y_axis_state(0.08), hh.y_axis_period(0.08))
+
+    def corrector(o, tau, ds):
+        return arclength.corrector_step(o, tau, ds, SETTINGS)
+    classifier = EventClassifier(2)
     controller = arclength.StepController(
-        0.1, lambda o, tau, ds: arclength.corrector_step(o, tau, ds, SETTINGS),
-        [arclength.neighbourhood_problem])
-    orbit, tau = start, arclength.tangent(start)
+        0.1, corrector, [arclength.neighbourhood_problem, classifier.step_problem])
+    tau = arclength.tangent(start)
     if tau[-1] < 0.0:  # towards longer periods, i.e. higher energy
         tau = -tau
-    members = [orbit]
-    while orbit.stability.index > -1.0 and len(members) < 40:
-        new, ds = controller.advance(orbit, tau)
-        new_tau = arclength.tangent(new, previous=tau)
-        if new.stability.index <= -1.0:
-            located, _, bracket = arclength.locate(
-                orbit, new, ds, lambda o: o.stability.index + 1.0,
-                lambda s: arclength.corrector_step(orbit, tau, s, SETTINGS))
+    members, crossing = [start], None
+    for step in loop.steps(start, tau, controller):
+        crossing = next(loop.crossings(step, classifier, corrector), None)
+        if crossing is not None or len(members) == 200:
             break
-        members.append(new)
-        controller.accepted(new)
-        orbit, tau = new, new_tau
-    else:
+        members.append(step.new)
+    if crossing is None:
         pytest.fail(f"no period doubling in {len(members)} members")
+    assert (crossing.critical.p, crossing.critical.q, crossing.component) == (1, 2, 0)
+    located, bracket = crossing.orbit, crossing.bracket
     assert len(members) > 3
     for m in members[1:]:
         energy = m.jacobi_constant

@@ -16,7 +16,7 @@ import types
 import numpy as np
 import pytest
 
-from orbits.continuation import arclength, bifurcation as bif
+from orbits.continuation import arclength, loop
 from orbits.continuation.follow import follow_spatial_family, planar_seed
 from orbits.periodic.spatial_stability import spatial_stability
 
@@ -131,7 +131,7 @@ def test_location_refuses_a_trial_that_leaves_the_family():
     # +1, or which lands farther than twice the step away, is not on the family followed
     old = fake([-0.9, 0.99], [1.0, 0, 0, 0, 0, 0])
     new = fake([-1.1, 0.995], [1.1, 0, 0, 0, 0, 0])
-    refuse = bif.off_family(old, new, 0.1, 0)
+    refuse = loop.off_family(old, new, 0.1, 0)
     assert not refuse(fake([-1.0, 0.999], [1.05, 0, 0, 0, 0, 0]))
     assert refuse(fake([-1.0, 1.0001], [1.05, 0, 0, 0, 0, 0]))
     assert refuse(fake([-1.0, 0.999], [1.5, 0, 0, 0, 0, 0]))
