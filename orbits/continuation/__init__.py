@@ -9,10 +9,18 @@ times in synodic units (2 pi per revolution of the primaries).
 
 Modules
 -------
+:mod:`.loop`
+    The one pseudo-arclength loop for any model: the accepted steps and the critical indices
+    crossed on them, located.
 :mod:`.follow`
-    The one loop: :func:`follow_family` (long, short: its first bifurcation or resonance, its
-    turning point), :func:`follow_spatial_family` (any family, every crossing located and
-    passed unless asked to stop), branch switching.
+    The L4 families on it: :func:`follow_spatial_family` (any family, every crossing located
+    and passed unless asked to stop, the CR3BP's stops).
+:mod:`.planar`
+    :func:`follow_family` (long, short: its first bifurcation or resonance, its turning point).
+:mod:`.branches`
+    Branch switching (:func:`switch_branch`, :func:`branch_from`).
+:mod:`.families`
+    The table of the L4 families (mode, seed, symmetry, stops).
 :mod:`.arclength`
     Tangent, predictor-corrector step, step controller, location of a crossing (to 1e-10).
 :mod:`.events`
@@ -42,8 +50,8 @@ from ..plumbing.lazy import lazy_exports
 
 # public name -> submodule that defines it
 _EXPORTS = {
-    "follow_family": "follow", "follow_spatial_family": "follow", "switch_branch": "follow",
-    "branch_from": "follow",
+    "follow_family": "planar", "follow_spatial_family": "follow", "switch_branch": "branches",
+    "branch_from": "branches", "FAMILIES": "families", "family_kind": "families",
     "continue_in_mass_ratio": "mass_ratio", "MASS_RATIO_FIXES": "mass_ratio",
     "series_seed": "seed", "SEED_ORDER": "seed", "planar_seed": "seed", "vertical_seed": "seed",
     "Family": "family", "Member": "family", "Bifurcation": "family",
@@ -57,5 +65,5 @@ __all__ = sorted(_EXPORTS)
 
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, (
-    "arclength", "axial", "bifurcation", "events", "family", "follow", "mass_ratio", "reach",
-    "seed"))
+    "arclength", "axial", "bifurcation", "branches", "events", "families", "family", "follow",
+    "loop", "mass_ratio", "planar", "reach", "seed"))

@@ -5,7 +5,7 @@ The axial family of L4
 Reached by branch switching: the vertical family of L4 (V4) is followed from its series orbit
 to its first branch point (a nontrivial multiplier pair through +1; Earth-Moon: z amplitude
 0.88107, C = 1.940149, T = 6.296598), and the family that emanates there along the new null
-vector of ``M - I`` (:func:`.follow.switch_branch`) is the axial family.  It is the
+vector of ``M - I`` (:func:`.branches.switch_branch`) is the axial family.  It is the
 only family through that point other than V4 (the null space of the bordered periodicity
 Jacobian is two-dimensional there: V4's tangent and one new direction).
 
@@ -54,7 +54,9 @@ from ..periodic.correction import correct_orbit
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from . import arclength
-from .follow import follow_spatial_family, switch_branch, vertical_seed
+from .branches import switch_branch
+from .follow import follow_spatial_family
+from .seed import vertical_seed
 
 #: Defaults of the vertical family run that finds the branch point (as ``orbits data``).
 VERTICAL_SEED_AMPLITUDE = 0.05

@@ -1,15 +1,16 @@
-"""The one continuation loop: every family about L4 (long, short, vertical, the branch from the
-vertical family or another branch) followed by pseudo-arclength continuation, with both
-stability indices of every member and its bifurcations located.
+"""The L4 families on the one continuation loop: every family about L4 (long, short, vertical,
+the branch from the vertical family or another branch) followed by pseudo-arclength
+continuation, with both stability indices of every member and its bifurcations located, and
+the CR3BP's own stops.
 
 Planar families (long, short) are continued as 6-states with z = vz = 0, the invariant plane of
-the spatial problem, so that their members carry the out-of-plane index as well;
-:func:`follow_family` is that run with the stops of a planar family (its first bifurcation or
-resonance, its turning point).
+the spatial problem, so that their members carry the out-of-plane index as well
+(:func:`.planar.follow_family` is that run with the stops of a planar family); branch
+switching is :mod:`.branches`.
 
-The loop is :mod:`.arclength`'s step controller and corrector (symmetric half-period shooting
-for z-symmetric families, general shooting otherwise) with the
-:class:`~.events.EventClassifier`.  Every crossing of a critical stability index (multiplier
+The loop is :mod:`.loop` (:mod:`.arclength`'s step controller and corrector (symmetric half-period shooting
+for z-symmetric families, general shooting otherwise, with the
+:class:`~.events.EventClassifier`).  Every crossing of a critical stability index (multiplier
 +1, -1, or ``exp(+-2 pi i p/q)`` with ``q <= max_resonance_order``) between two members is
 located to 1e-10 in arclength and recorded as a :class:`~.family.Bifurcation`; the family goes
 on through it unless its kind is in ``stop_at``.  Steps are shortened while an index would
@@ -33,11 +34,10 @@ import math
 import numpy as np
 
 from ..model import cr3bp
-from .. import periodic
 from ..periodic.reversible import check_reversing
 from ..periodic.correction import correct_orbit
 from ..periodic.shooting import shooting_of
-from ..periodic.symmetric import image_distance, mirror_orbit
+from ..periodic.symmetric import image_distance
 from ..plumbing import checks
 from ..plumbing.errors import ContinuationWarning, InputError
 from ..plumbing.results import issue_warnings
@@ -48,123 +48,6 @@ from .arclength import MIN_STEP_FRACTION, StepController, StepUnderflow
 from .events import STOP_EVENTS, EventClassifier, kind_of
 from .families import FAMILIES
 from .family import Bifurcation, Family, Member
-from .seed import linear_seed, planar_seed, vertical_seed  # noqa: F401 (re-exported)
-
-def follow_family(mass_ratio, family, count=40, step=0.02, max_jacobi_change=None,
-                  seed_state=None, seed_period=None, seed_amplitude=0.01, max_resonance_order=4,
-                  max_distance=None, tol=1e-10, max_iterations=12, rtol=1e-12, atol=1e-12,
-                  progress=None):
-    """Follow an L4 family of periodic orbits by pseudo-arclength continuation.
-
-    Parameters
-    ----------
-    mass_ratio : float
-        0 < mu < Routh's value 0.0385209 (L4 linearly stable).
-    family : {'long', 'short'}
-    count : int
-        Maximum number of members (the corrected seed included).
-    step : float
-        Initial and largest pseudo-arclength step in (X0, T) space (nondimensional; z = vz = 0
-        along a planar family).  The step is halved when a correction fails, exceeds
-        ``max_jacobi_change``, jumps farther than twice the step or changes a stability index
-        by more than 0.05 (or half its distance to the nearest critical value, unless it
-        crosses it), down to ``step / 1024``, and grows back by 1.5 after easy corrections (at
-        most 3 updates).
-    max_jacobi_change : float, optional
-        Largest allowed change of the Jacobi constant between consecutive members.
-    seed_state, seed_period : array_like (4,) or (6,) with z = vz = 0, float, optional
-        Initial guess of the first member (synodic frame); default the linear orbit
-        :func:`orbits.model.cr3bp.linear_orbit_state` of tangential amplitude ``seed_amplitude`` and
-        period ``2 pi / omega``.  Give both or neither.
-    seed_amplitude : float
-        Tangential amplitude of the default linear seed.
-    max_resonance_order : int
-        Stop where ``theta / 2 pi`` of the in-plane or the out-of-plane pair crosses ``p / q``
-        for some ``q <= max_resonance_order`` (>= 2: the multipliers +1 and -1 always stop the
-        family), located to 1e-10 in arclength.
-    max_distance : float, optional
-        Stop after the first member whose maximum distance from L4 reaches this.
-    tol, max_iterations, rtol, atol : float, int, float, float
-        Correction threshold (relative closure units, 0 < tol < 1), Newton updates per member
-        (>= 1; the seed gets at least 25), integrator tolerances (each in (0, 1e-8], see
-        :func:`orbits.periodic.check_correction_tolerances`).
-    progress : callable, optional
-        Called with each new :class:`~.family.Member`.
-
-    Returns
-    -------
-    Family
-        Of 6-state members with z = vz = 0, both indices (in-plane, out-of-plane), the located
-        stop among the ``bifurcations``, and ``stop_kind``, ``stop_event`` and ``stop_reason``
-        saying where and why the continuation ended: 'resonance' or 'bifurcation' (the first
-        crossing), 'turning' (a fold: dC/ds changes sign, located on the step),
-        'reached_family' (the turning point is an orbit symmetric about the x-axis: the
-        pitchfork where the family meets its mirror image about L5, event 'pitchfork'),
-        'max_distance', 'count', 'collision' (within 1e-3 of a primary) or 'failure' (no
-        correction down to the smallest step; also issued as a
-        :class:`~orbits.plumbing.errors.ContinuationWarning` and kept in ``warnings``).
-        This is :func:`follow_spatial_family` with ``stop_at=('bifurcation', 'resonance')``
-        and ``turning=True``.
-
-    Raises
-    ------
-    InputError
-        Bad parameters.
-    NumericalFailure
-        The seed itself does not correct.
-    """
-    params, max_iterations = _check_parameters(
-        mass_ratio, family, count, step, max_jacobi_change, seed_state, seed_period,
-        seed_amplitude, max_resonance_order, max_distance, tol, max_iterations, rtol, atol)
-    state = np.asarray(params["seed_state"], dtype=float)
-    if state.size == 4:  # lifted to the invariant plane z = vz = 0
-        state = np.array([state[0], state[1], 0.0, state[2], state[3], 0.0])
-    elif np.any(state[[2, 5]]):
-        raise InputError(f"seed_state must be planar (z = vz = 0) for the {family} family, got "
-                         f"z = {state[2]!r}, vz = {state[5]!r}")
-    return follow_spatial_family(
-        params["mass_ratio"], family, state, params["seed_period"], count=params["count"],
-        step=params["step"], symmetric=False, max_resonance_order=max_resonance_order,
-        stop_at=FAMILIES[family].stop_at, max_distance=params["max_distance"],
-        tol=params["tol"],
-        max_iterations=max_iterations, rtol=params["rtol"], atol=params["atol"],
-        progress=progress, turning=True, max_jacobi_change=params["max_jacobi_change"],
-        _stacklevel=6)
-
-
-def _check_parameters(mu, family, count, step, max_jacobi_change, seed_state, seed_period,
-                      seed_amplitude, max_resonance_order, max_distance, tol, max_iterations,
-                      rtol, atol):
-    """Validated parameters of :func:`follow_family`: the provenance record (a dict) and
-    ``max_iterations``."""
-    mu = cr3bp.check_mass_ratio(mu, l4=True)
-    cr3bp.check_family(family)
-    count = checks.check_integer("count", count, low=1)
-    step = checks.check_positive("step", step)
-    if max_jacobi_change is not None:
-        max_jacobi_change = checks.check_positive("max_jacobi_change", max_jacobi_change)
-    if max_distance is not None:
-        max_distance = checks.check_positive("max_distance", max_distance)
-    max_resonance_order = checks.check_integer("max_resonance_order", max_resonance_order, low=2)
-    tol = checks.check_tolerance("tol", tol)
-    max_iterations = checks.check_integer("max_iterations", max_iterations, low=1)
-    rtol, atol = periodic.check_correction_tolerances(rtol, atol)
-    if (seed_state is None) != (seed_period is None):
-        raise InputError("seed_state and seed_period must be given together (or neither)")
-    if seed_state is None:
-        seed_state, seed_period = linear_seed(
-            mu, family, checks.check_positive("seed_amplitude", seed_amplitude))
-    seed_state = checks.check_finite("seed_state", seed_state)
-    if seed_state.shape not in ((4,), (6,)):
-        raise InputError(f"seed_state must be four numbers (x, y, vx, vy) or six with "
-                         f"z = vz = 0, got shape {seed_state.shape}")
-    seed_period = checks.check_positive("seed_period", seed_period)
-    return dict(mass_ratio=mu, family=family, count=count, step=step,
-                max_jacobi_change=max_jacobi_change, max_resonance_order=max_resonance_order,
-                max_distance=max_distance, tol=tol, rtol=rtol, atol=atol,
-                seed_state=[float(v) for v in seed_state], seed_period=seed_period), \
-        max_iterations
-
 
 def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60, step=0.05,
                           symmetric=None, max_resonance_order=4, stop_at=(),
@@ -206,7 +89,7 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
         Stop at a member passing closer than this to a primary (nondimensional).
     start : (PeriodicOrbit, ndarray (7,)), optional
         Start from this corrected orbit and tangent instead of correcting the seed (branch
-        switching, :func:`switch_branch`; then ``reach_family`` defaults to True).
+        switching, :func:`.branches.switch_branch`; then ``reach_family`` defaults to True).
     tol, max_iterations, rtol, atol
         Corrector threshold and updates, integrator tolerances ((0, 1e-8]).
     progress : callable, optional
@@ -488,67 +371,3 @@ class _Run:
             return ("jacobi_range", f"member {n} has C = {member.jacobi_constant:.12g} outside "
                                     f"[{jacobi_range[0]:g}, {jacobi_range[1]:g}]")
         return None
-
-
-def switch_branch(fam, which=0, step=0.02, side=1, **options):
-    """Follow the family emanating from a located branch point of ``fam``.
-
-    Parameters
-    ----------
-    fam : Family
-    which : int
-        Position in ``fam.bifurcations`` (must be a 'branch point').
-    step : float
-        First step along the new direction and largest step of the branch.
-    side : {1, -1}
-        Which of the two directions to take: 1 along the branch direction whose state
-        component of largest magnitude is positive (:func:`.bifurcation.branch_direction`).
-    **options
-        Passed to :func:`follow_spatial_family` (count, stop_at, ...); the branch is followed
-        with the general corrector.
-
-    Returns
-    -------
-    Family
-        Its ``parameters`` record the branch point.
-    """
-    if not fam.bifurcations or not 0 <= which < len(fam.bifurcations):
-        raise InputError(f"which must index one of the {len(fam.bifurcations)} bifurcations of "
-                         f"the {fam.family} family, got {which!r}")
-    b = fam.bifurcations[which]
-    if b.q != 1:
-        raise InputError(f"which must select a branch point (multiplier +1), got a {b.kind}")
-    options.setdefault("family", f"branch of {fam.family} at C = {b.member.jacobi_constant:.9g}")
-    options.setdefault("parent", fam.family)
-    return branch_from(b.orbit, b.tangent, step, side, **options)
-
-
-def branch_from(orbit, family_tangent, step=0.02, side=1, **options):
-    """Follow the family emanating at the branch point ``orbit`` (a corrected
-    :class:`~orbits.periodic.PeriodicOrbit`) of a family whose tangent there is
-    ``family_tangent`` (7,); see :func:`switch_branch`.  ``options['parent']`` names the
-    family of ``orbit`` (default 'parent'); unless ``options['known']`` is given, the branch
-    point and its mirror image (about L5) are the known orbits of 'reached_family'."""
-    parent = options.pop("parent", "parent")
-    options.setdefault("known", {
-        f"the {parent} family of L4 (at the branch point the branch left)":
-            [(orbit.state, orbit.period)],
-        f"the {parent} family of L5 (the mirror image of L4's, at its branch point)":
-            [mirror_orbit(orbit.state, orbit.period)]})
-    if side not in (1, -1):
-        raise InputError(f"side must be 1 or -1, got {side!r}")
-    direction, quality = bif.branch_direction(orbit, np.asarray(family_tangent, dtype=float))
-    direction = side * direction
-    settings = arclength.CorrectorSettings(options.get("tol", 1e-11), options.get("max_iterations", 10),
-                                     options.get("rtol", 1e-13), options.get("atol", 1e-13),
-                                     False)
-    first = bif.first_member(orbit, direction, step, settings)
-    tau = arclength.tangent(first, False, direction)
-    label = options.pop("family", "branch")
-    result = follow_spatial_family(orbit.mass_ratio, label, None, None, step=step,
-                                   symmetric=False, start=(first, tau), **options)
-    result.parameters.update(branch_point_state=[float(v) for v in orbit.state],
-                             branch_point_period=orbit.period,
-                             branch_point_jacobi=orbit.jacobi_constant, side=side,
-                             null_space_ratio=quality)
-    return result

@@ -29,7 +29,7 @@ def series_seed(mass_ratio, family, amplitude=0.01, order=SEED_ORDER):
     -------
     orbits.series.verdict.SeriesOrbit
         ``build_model(mass_ratio, family, order).orbit(amplitude)``: its ``state`` (synodic, at
-        phase 0) and ``period`` are the guess of :func:`follow_family`'s first member (pass them
+        phase 0) and ``period`` are the guess of :func:`.planar.follow_family`'s first member (pass them
         as ``seed_state`` and ``seed_period``); ``warnings`` says if the amplitude is large for
         the series.
     """

@@ -13,7 +13,7 @@ import pytest
 from reference import cr3bp as reference
 from orbits.continuation import arclength, reach
 from orbits.continuation.axial import follow_reversible_family
-from orbits.continuation.follow import branch_from
+from orbits.continuation.branches import branch_from
 from orbits.periodic import correct_orbit
 
 MU = 0.012150585609624

@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 from orbits.continuation import arclength, loop
-from orbits.continuation.follow import follow_spatial_family, planar_seed
+from orbits.continuation.follow import follow_spatial_family
+from orbits.continuation.seed import planar_seed
 from orbits.periodic.spatial_stability import spatial_stability
 
 from reference import cr3bp as reference

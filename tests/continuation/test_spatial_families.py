@@ -18,8 +18,9 @@ from scipy.linalg import expm
 
 from reference import cr3bp as reference
 from orbits.continuation.family import bifurcations_csv_text, family_csv_text, CSV_COLUMNS
-from orbits.continuation.follow import (follow_spatial_family, planar_seed,
-                                                switch_branch, vertical_seed)
+from orbits.continuation.branches import switch_branch
+from orbits.continuation.follow import follow_spatial_family
+from orbits.continuation.seed import planar_seed, vertical_seed
 from orbits.periodic import correct_orbit
 from orbits.periodic.spatial_stability import index_pair, spatial_stability
 from orbits.periodic.symmetric import symmetry_error

@@ -14,8 +14,9 @@ import pytest
 
 from reference import cr3bp as reference
 from orbits.continuation import arclength
-from orbits.continuation.follow import (follow_spatial_family, switch_branch,
-                                                vertical_seed)
+from orbits.continuation.branches import switch_branch
+from orbits.continuation.follow import follow_spatial_family
+from orbits.continuation.seed import vertical_seed
 from orbits.periodic import correct_orbit
 from orbits.periodic.symmetric import image_distance, orbit_distance, symmetry_error
 
