@@ -25,8 +25,8 @@ import time  # noqa: E402
 import warnings  # noqa: E402
 
 from orbits.model import systems  # noqa: E402
-from orbits.series import spatial_expansion  # noqa: E402
 from orbits.series import symbolic_vertical  # noqa: E402
+from orbits.series.expansion import force_expansion  # noqa: E402
 from orbits.series.lindstedt import lindstedt_series  # noqa: E402
 from orbits.series.models import build_vertical_model  # noqa: E402
 from orbits.series.relations import build_relations  # noqa: E402
@@ -53,9 +53,9 @@ def main():
           f" {'defect(0.05)':>13}")
     totals = {}
     for order in ORDERS:
-        exp = spatial_expansion.force_expansion(MU, order)
+        exp = force_expansion(MU, order, dimension=3)
         rel = build_relations(exp, "vertical", order)
-        t_exp = best(lambda: spatial_expansion.force_expansion(MU, order))
+        t_exp = best(lambda: force_expansion(MU, order, dimension=3))
         t_rel = best(lambda: build_relations(exp, "vertical", order))
         t_lp = best(lambda: lindstedt_series(rel.reduced.coefficients, rel.frequency, order,
                                              tuple(rel.slaves_complex)))

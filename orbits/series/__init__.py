@@ -2,8 +2,10 @@
 polynomials of the master's coordinate and velocity -> reduced (Duffing-like) equation ->
 Lindstedt-Poincare series -> the series model and the verdict on each orbit.
 
-:mod:`.relations` is the one relation engine over a chosen master mode (long, short or
-vertical), :mod:`.models` the one model class built on it; :mod:`.verdict` holds the orbit
-result and its predicted closure error; :mod:`.symbolic` and :mod:`.symbolic_vertical` are
-exact sympy derivations of the low orders, for checking.
+:mod:`.expansion` is the one force expansion (in space, or on its invariant plane z = 0);
+:mod:`.modes` the table of master modes (long, short, vertical) and their linear part,
+:mod:`.homological` the degree-by-degree solve on the circle and :mod:`.relations` the one
+relation engine built on them; :mod:`.models` is the one model class; :mod:`.verdict` holds the
+orbit result and its predicted closure error; :mod:`.symbolic` and :mod:`.symbolic_vertical`
+are exact sympy derivations of the low orders, for checking.
 """

@@ -2,12 +2,12 @@
 
 :func:`build_model` runs the chain once for a (mass ratio, family, order, master axis)::
 
-    force expansion (orbits.series.expansion, or spatial_expansion for the vertical mode)
+    force expansion (orbits.series.expansion, planar or spatial by the mode's dimension)
     -> invariant relations of the slaves (orbits.series.relations) -> reduced equation g
     (orbits.series.reduced) -> Lindstedt-Poincare series (orbits.series.lindstedt) -> model
 
 and the returned :class:`SeriesModel` evaluates orbits for any amplitude without rebuilding.
-One class serves every master mode (:data:`orbits.series.relations.MODES`): the long- and
+One class serves every master mode (:data:`orbits.series.modes.MODES`): the long- and
 short-period planar families (master xi, 4-states) and the vertical family (master zeta = z,
 6-states).
 
@@ -49,10 +49,10 @@ from ..model import cr3bp
 from ..plumbing.checks import check_finite, check_positive
 from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import issue_warnings
-from . import expansion as planar_expansion
-from . import spatial_expansion
+from .expansion import force_expansion
 from .lindstedt import LindstedtSeries, lindstedt_series
-from .relations import Relations, build_relations, check_mode
+from .modes import check_mode
+from .relations import Relations, build_relations
 from .verdict import (SeriesOrbit, amplitude_verdict, build_warnings, check_order,
                       check_samples, equation_defect, estimate_radius)
 
@@ -61,10 +61,6 @@ __all__ = ["SeriesModel", "SeriesOrbit", "build_model", "build_vertical_model"]
 #: Verdicts a model keeps (:meth:`SeriesModel.check_amplitude`), the most recent amplitudes:
 #: a few hundred bytes each.
 VERDICT_CACHE_SIZE = 1024
-
-#: The force expansion of each dimension of the problem.
-_EXPANSIONS = {2: planar_expansion.force_expansion, 3: spatial_expansion.force_expansion}
-
 
 @dataclass(frozen=True)
 class SeriesModel:
@@ -77,7 +73,8 @@ class SeriesModel:
     order : int
     master : {'tangential', 'radial', 'z'}
         The master coordinate: a principal axis for a planar family, z for the vertical one.
-    expansion : ForceExpansion or SpatialForceExpansion
+    expansion : ForceExpansion
+        In the plane z = 0 for a planar family, in space for the vertical one.
     relations : Relations
     series : LindstedtSeries
         The master coordinate u(tau; eps) and w(eps).
@@ -374,7 +371,7 @@ def _build(mass_ratio, family, order, master):
     cr3bp.check_master(master)
     order = check_order(order)
     axis = master if mode.dimension == 2 else "tangential"
-    expansion = _EXPANSIONS[mode.dimension](mu, order, axis)
+    expansion = force_expansion(mu, order, axis, mode.dimension)
     relations = build_relations(expansion, family, order)
     w = relations.frequency
     series, composed = lindstedt_series(relations.reduced.coefficients, w, order,

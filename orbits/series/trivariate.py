@@ -1,17 +1,19 @@
-"""Truncated trivariate polynomials: the layout of the spatial force expansion.
+"""Truncated trivariate polynomials: the layout of the force expansion about L4.
 
 A polynomial of total degree at most ``D`` in ``(xi, eta, zeta)`` is a dense cube ``c`` of shape
 ``(D + 1,) * 3`` with ``c[i, j, k]`` the coefficient of ``xi^i eta^j zeta^k`` (terms above total
-degree D zero).  Kept out of :mod:`orbits.series.polynomials` so that the bivariate layout there
-stays the only thing that module knows.
+degree D zero); on the plane z = 0 the zeta axis holds zeta^0 only, shape
+``(D + 1, D + 1, 1)``.  Kept out of :mod:`orbits.series.polynomials` so that the bivariate
+layout there stays the only thing that module knows.
 """
 
 import numpy as np
 
 
 def derivative(cube, axis, degree):
-    """Partial derivative of a cube along ``axis``, returned as a cube of size degree + 1."""
-    n = cube.shape[0]
+    """Partial derivative of a cube along ``axis``, returned as a cube of size degree + 1 (a
+    shorter zeta axis, as on the plane z = 0, is kept as it is)."""
+    n = cube.shape[axis]
     idx = [slice(None)] * 3
     idx[axis] = slice(1, None)
     out = np.zeros_like(cube)

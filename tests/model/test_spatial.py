@@ -7,7 +7,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from orbits.model import cr3bp, spatial
-from orbits.series import expansion, spatial_expansion, verdict
+from orbits.series import verdict
+from orbits.series.expansion import force_expansion
 from orbits.periodic import correct_orbit
 from orbits.plumbing.errors import InputError
 from reference import EARTH_MOON
@@ -65,7 +66,7 @@ def test_l4_jacobian_against_finite_differences_and_frequencies(mass_ratio):
 
 def test_force_expansion_against_field_with_degree_scaling(mass_ratio):
     mu = mass_ratio
-    exp6 = spatial_expansion.force_expansion(mu, 6)
+    exp6 = force_expansion(mu, 6, dimension=3)
     rot = exp6.rotation
     direction = np.array([0.6, -0.3, 0.74])
     errors = []
@@ -84,14 +85,19 @@ def test_force_expansion_against_field_with_degree_scaling(mass_ratio):
 
 
 def test_force_expansion_parity_and_planar_limit(mass_ratio):
-    exp3 = spatial_expansion.force_expansion(mass_ratio, 8)
+    exp3 = force_expansion(mass_ratio, 8, dimension=3)
     assert not exp3.n1[:, :, 1::2].any() and not exp3.n2[:, :, 1::2].any()
     assert not exp3.n3[:, :, 0::2].any()
-    planar = expansion.force_expansion(mass_ratio, 8)
-    i, j = np.indices(planar.n1.shape)
-    keep = i + j <= 8
-    assert np.allclose(exp3.n1[:9, :9, 0][keep], planar.n1[keep], rtol=1e-12, atol=1e-12)
-    assert np.allclose(exp3.n2[:9, :9, 0][keep], planar.n2[keep], rtol=1e-12, atol=1e-12)
+    # the plane z = 0 is invariant: the planar expansion is the zeta^0 part of the spatial one,
+    # the same recursion on fewer entries, so equal to the last bit
+    planar = force_expansion(mass_ratio, 8)
+    assert planar.dimension == 2 and planar.n1.shape == (9, 9)
+    assert planar.stiffnesses == exp3.stiffnesses[:2]
+    for a in range(2):
+        assert np.array_equal(planar.forces[a], exp3.forces[a][:, :, 0])
+        assert np.array_equal(exp3.planar().forces[a], planar.forces[a])
+    with pytest.raises(AttributeError, match="no n3"):
+        planar.n3
     # the coefficient of zeta^3 in N3 is 3/2 for every mass ratio (sum of masses times 3/2)
     assert exp3.n3[0, 0, 3] == pytest.approx(1.5, abs=1e-14)
 
@@ -112,7 +118,7 @@ def test_bad_input():
     with pytest.raises(InputError, match="shape"):
         cr3bp.jacobi_constant([1, 2, 3, 4, 5], EARTH_MOON)
     with pytest.raises(InputError, match="Routh"):
-        spatial_expansion.force_expansion(0.04, 3)
+        force_expansion(0.04, 3, dimension=3)
     with pytest.raises(InputError, match="mass_ratio"):
         cr3bp.acceleration(np.zeros(6), 0.0)
     with pytest.raises(InputError, match="states and rates"):

@@ -58,27 +58,34 @@ def test_stiffnesses_are_minus_the_hessian_eigenvalues(mass_ratio):
     assert exp.k1 * exp.k2 == pytest.approx(27 * mass_ratio * (1 - mass_ratio) / 4, rel=1e-12)
 
 
-def test_potential_against_sympy_taylor_series():
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_potential_against_sympy_taylor_series(dimension):
     mu = EARTH_MOON
     degree = 4
-    coeffs = effective_potential_expansion(mu, degree, "tangential")
+    coeffs = effective_potential_expansion(mu, degree, "tangential", dimension)
+    assert coeffs.shape == (degree + 1,) * dimension
     rot, _, _ = cr3bp.principal_frame(mu, "tangential")
-    xi, eta, t = sp.symbols("xi eta t")
+    xi, eta, zeta, t = sp.symbols("xi eta zeta t")
     x0, y0 = sp.Rational(1, 2) - sp.nsimplify(mu), sp.sqrt(3) / 2
     e1 = [sp.Float(v, 30) for v in rot[:, 0]]
     e2 = [sp.Float(v, 30) for v in rot[:, 1]]
     x = x0 + t * (xi * e1[0] + eta * e2[0])
     y = y0 + t * (xi * e1[1] + eta * e2[1])
+    z2 = (t * zeta) ** 2 if dimension == 3 else 0
     m = sp.nsimplify(mu)
-    omega = (x ** 2 + y ** 2) / 2 + (1 - m) / sp.sqrt((x + m) ** 2 + y ** 2) \
-        + m / sp.sqrt((x - 1 + m) ** 2 + y ** 2)
+    omega = (x ** 2 + y ** 2) / 2 + (1 - m) / sp.sqrt((x + m) ** 2 + y ** 2 + z2) \
+        + m / sp.sqrt((x - 1 + m) ** 2 + y ** 2 + z2)
     series = sp.series(omega, t, 0, degree + 1).removeO()
+    variables = (xi, eta, zeta)[:dimension]
     for d in range(degree + 1):
-        part = sp.Poly(sp.expand(series.coeff(t, d)), xi, eta) if d else None
-        for i in range(d + 1):
-            j = d - i
-            ref = float(series.coeff(t, 0).evalf(20)) if d == 0 else float(part.coeff_monomial(xi ** i * eta ** j))
-            assert coeffs[i, j] == pytest.approx(ref, rel=1e-12, abs=1e-13)
+        part = sp.Poly(sp.expand(series.coeff(t, d)), *variables) if d else None
+        for powers in np.ndindex(coeffs.shape):
+            if sum(powers) != d:
+                continue
+            monomial = sp.Mul(*(v ** p for v, p in zip(variables, powers)))
+            ref = (float(series.coeff(t, 0).evalf(20)) if d == 0 else
+                   float(part.coeff_monomial(monomial)))
+            assert coeffs[powers] == pytest.approx(ref, rel=1e-12, abs=1e-13)
 
 
 def test_bad_input():
@@ -88,3 +95,5 @@ def test_bad_input():
         force_expansion(0.04, 3)
     with pytest.raises(InputError, match="master"):
         force_expansion(EARTH_MOON, 3, "diagonal")
+    with pytest.raises(InputError, match="dimension"):
+        force_expansion(EARTH_MOON, 3, dimension=1)

@@ -11,9 +11,8 @@ from orbits.series import polynomials as poly
 from orbits.plumbing.errors import NumericalFailure
 from orbits.series.expansion import force_expansion
 from orbits.model.cr3bp import mode_frequencies
-from orbits.series.relations import (MODES, build_relations, invariance_residual,
-                                     linear_frequencies, slave_matrix)
-from orbits.series import spatial_expansion
+from orbits.series.modes import MODES, linear_frequencies, slave_matrix
+from orbits.series.relations import build_relations, invariance_residual
 from reference import EARTH_MOON
 
 
@@ -108,7 +107,7 @@ def test_vertical_residuals_vanish_to_rounding():
     # the same restatement for the four slaves of the vertical mode, to degree 8: the monomial
     # forms derived from the circle carry the basis conversion's rounding, which grows about
     # 4x per degree here (4e-14 of the forms' size at degree 8, 7e-13 at 12)
-    exp = spatial_expansion.force_expansion(EARTH_MOON, 8)
+    exp = force_expansion(EARTH_MOON, 8, dimension=3)
     rel = build_relations(exp, "vertical", 8)
     res, g = invariance_residual(rel)
     for n in range(1, 9):
@@ -125,8 +124,7 @@ def test_slave_matrix_carries_the_other_modes(mass_ratio, family):
     # the per-harmonic systems (i w h - M) x = -r are singular exactly at the other modes'
     # frequencies: M's eigenvalues are +-i w_other, against the eigenvalues of the L4 Jacobian
     # (orbits.model.spatial, synodic frame) and the vertical frequency 1
-    exp = (spatial_expansion.force_expansion(mass_ratio, 1) if family == "vertical" else
-           force_expansion(mass_ratio, 1))
+    exp = force_expansion(mass_ratio, 1, dimension=3 if family == "vertical" else 2)
     w = linear_frequencies(exp)[family]
     mat, _ = slave_matrix(MODES[family], exp.stiffnesses, w)
     freqs = np.sort(np.abs(np.linalg.eigvals(spatial.l4_jacobian(mass_ratio)).imag))[::2]
@@ -153,6 +151,19 @@ def test_small_divisor_reported():
     assert rel.small_divisor == pytest.approx(abs(3 * modes.frequency_long - modes.frequency_short), rel=1e-12)
     assert rel.small_divisor_degree == 3
     assert rel.warnings == ()
+
+
+def test_planar_mode_of_a_spatial_expansion_lives_in_the_plane():
+    # a planar mode built on the spatial expansion uses its invariant plane z = 0: the same
+    # relations, and no vertical slave, so |w_short - 1| (0.045 for Earth-Moon) is no divisor
+    spatial = build_relations(force_expansion(EARTH_MOON, 5, dimension=3), "short", 5)
+    planar = build_relations(force_expansion(EARTH_MOON, 5), "short", 5)
+    assert spatial.expansion.dimension == 2 and spatial.slave_names == ("eta", "eta'")
+    assert np.array_equal(spatial.slaves, planar.slaves) and np.array_equal(spatial.g, planar.g)
+    modes = cr3bp.l4_linearization(EARTH_MOON)
+    assert abs(modes.frequency_short - 1.0) < 0.05
+    # the smallest |h w_short - w_long| of degrees 2..5 is at h = 0
+    assert spatial.small_divisor == pytest.approx(modes.frequency_long, rel=1e-12)
 
 
 def test_near_resonance_warns():

@@ -11,7 +11,8 @@ import pytest
 
 from orbits.series import symbolic
 from orbits.series.expansion import force_expansion
-from orbits.series.relations import build_relations, homological_matrix
+from orbits.series.homological import homological_matrix
+from orbits.series.relations import build_relations
 from reference import l4_expansion
 
 

@@ -82,9 +82,8 @@ def _sine_residual_rounding(model, trials=3):
     keep = series.rhs_norms > 0.0
     scale = 0.0
     for _ in range(trials):
-        perturbed = dataclasses.replace(ex, **{
-            name: getattr(ex, name) * (1.0 + 1e-16 * rng.standard_normal(getattr(ex, name).shape))
-            for name in ("n1", "n2", "n3")})
+        perturbed = dataclasses.replace(ex, forces=tuple(
+            n * (1.0 + 1e-16 * rng.standard_normal(n.shape)) for n in ex.forces))
         rel = build_relations(perturbed, "vertical", model.order)
         change = (lindstedt_series(rel.reduced.coefficients, rel.frequency, model.order)[0]
                   .sine_residual - series.sine_residual)
