@@ -1,0 +1,558 @@
+"""Taylor decomposition of a field: elementary operations, their recurrences to a fixed order,
+and a numpy reference evaluator of the normalised Taylor coefficients.
+
+Method (Jorba & Zou, Experiment. Math. 14, 2005; the decomposition of heyoka is the public
+model).  A field ``x' = f(x; params)`` given as expression nodes
+(:mod:`orbits.model.expressions`, the model layer's description of its equations) is
+flattened by :func:`decompose` into a
+straight list of *slots* in SSA form: the state variables first, then parameters, constants
+and one elementary operation per slot (``add``, ``sub``, ``mul``, ``square``, ``div``, ``neg``,
+``sqrt``, ``pow``, ``powm1``, ``select``, ``offset_sum``, ``dot``), each after its operands; common
+subexpressions are one slot.  A slot whose operands are all constant in time is *invariant*:
+only its zeroth coefficient is nonzero, and products with it cost one multiplication per
+order.
+
+:func:`program` expands the recurrences of every slot, order by order, into a straight-line
+list of double-precision instructions for the coefficients to a fixed order ``p`` (the layout
+of :mod:`orbits.core.series`: ``X[i, k] = x_i^(k)(t) / k!``, ``X[:, 0]`` given)::
+
+    x_{k+1} = f_k / (k + 1)                       (state, as a product with 1 / (k + 1))
+    (a b)_k = sum_{j=0..k} a_j b_{k-j}            (square: the middle terms doubled, then
+                                                   2 a_0 a_k)
+    (a / b)_k = (a_k - sum_{j=1..k} b_j c_{k-j}) / b_0
+    sqrt: c_k = (a_k - sum_{j=1..k-1} c_j c_{k-j}) / (2 c_0)
+    a^alpha: c_k = sum_{j=0..k-1} (alpha (k - j) - j) a_{k-j} c_j / (k a_0)
+    powm1(s, u; alpha) = u^alpha - 1: the power's recurrence on g = 1 + c, with u_k (k >= 1)
+        from u, u_0 = 1 + s_0 (or u_0 where s_0 <= -1/2), and the j = 0 term of g_0 = 1 + c_0
+        split as alpha k u_k + alpha k u_k c_0 (so 1 + c_0 is never rounded)
+    select(t, a, b): a_k where t_0 <= 0, else b_k (one choice for all orders)
+    dot(a_i, b_i; s_i) = sum_i s_i a_i b_i: one chain over j, then i (j-major)
+    offset_sum(x, A, f_i; c_i) = sum_i f_i (x + c_i): sum_{j<k} A_j x_{k-j} + sum_i f_{i,k}
+        (s_i + e_i), with x_0 + c_i = s_i + e_i formed once by TwoSum (double-double)
+
+Every sum runs in increasing j, each term added by one fused multiply-add (one rounding per
+term, as the contracted hand-written recurrences of :mod:`orbits.core.series`).  Within an
+order, the slots that do not depend on each other are emitted side by side (their
+instructions interleaved), so their chains of dependent additions overlap.  The same
+program is evaluated by :func:`run_program` (numpy over a vector of states, the fused
+multiply-add emulated exactly, :func:`fma`) and translated instruction by instruction to LLVM
+IR by :mod:`orbits.core.generated.llvm`: both do each IEEE operation in the same order, so
+their coefficients are bit-identical.
+"""
+
+import hashlib
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import ClassVar
+
+import numpy as np
+
+from ...model.expressions import topological
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """A field flattened into elementary operations.
+
+    Attributes
+    ----------
+    n : int
+        Number of state components (slots 0..n-1 are ``var(0..n-1)``).
+    params : tuple of str
+        Parameter names, in the order of the parameter array of the generated code.
+    ops : tuple
+        Per slot ``(op, args, value)``: ``args`` are slot numbers of earlier slots; ``value``
+        the constant, variable index, parameter number or exponent.
+    invariant : tuple of bool
+        Per slot: constant in time.
+    outputs : tuple of int
+        Slot of the time derivative of each state component.
+    """
+
+    n: int
+    params: tuple
+    ops: tuple
+    invariant: tuple
+    outputs: tuple
+
+    def key(self):
+        """A hex digest identifying the decomposition (for caches)."""
+        text = repr((self.n, self.params, [(o, a, float.hex(v) if isinstance(v, float) else v)
+                                           for o, a, v in self.ops], self.outputs))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def decompose(field, params=None):
+    """Flatten the field ``field`` (one expression per state component, in the variables
+    ``var(0..n-1)``, ``n = len(field)``) into a :class:`Decomposition`.
+
+    Parameters
+    ----------
+    field : sequence of expression nodes
+    params : sequence of str, optional
+        Parameter order (default: order of first appearance).
+    """
+    n = len(field)
+    nodes = topological(field)
+    names = list(params) if params is not None else []
+    for node in nodes:
+        if node.op == "param" and node.value not in names:
+            names.append(node.value)
+    ops = [("var", (), i) for i in range(n)]
+    invariant = [False] * n
+    slot = {}
+    for node in nodes:
+        if node.op == "var":
+            slot[id(node)] = node.value
+    for node in nodes:
+        if node.op == "var":
+            continue
+        args = tuple(slot[id(a)] for a in node.args)
+        if node.op == "const":
+            entry, inv = ("const", (), float(node.value)), True
+        elif node.op == "param":
+            entry, inv = ("param", (), names.index(node.value)), True
+        else:
+            op = "square" if node.op == "mul" and args[0] == args[1] else node.op
+            entry = (op, args, node.value)
+            inv = all(invariant[a] for a in args)
+        slot[id(node)] = len(ops)
+        ops.append(entry)
+        invariant.append(inv)
+    return Decomposition(n, tuple(names), tuple(ops), tuple(invariant),
+                         tuple(slot[id(e)] for e in field))
+
+
+class _Builder:
+    """Emits instructions ``(kind, operands...)`` into the current buffer, each result named
+    by a serial number; zero coefficients are ``None`` and fold away; constants are shared
+    and go to a preamble.  :meth:`interleave` merges buffers; :meth:`finish` numbers the
+    results by position."""
+
+    # operand positions that name values, per instruction kind
+    _REFS: ClassVar[dict] = {
+        "add": (1, 2), "sub": (1, 2), "mul": (1, 2), "div": (1, 2), "fma": (1, 2, 3),
+        "neg": (1,), "sqrt": (1,), "pow": (1, 2), "select": (1, 2, 3), "store": (3,),
+        "load": (), "param": (), "const": ()}
+
+    def __init__(self):
+        self.out = []
+        self.cur = self.out
+        self._pre = []
+        self._consts = {}
+        self._negs = {}
+        self._serial = 0
+
+    def emit(self, *ins, where=None):
+        self._serial += 1
+        (self.cur if where is None else where).append((self._serial, ins))
+        return self._serial
+
+    def const(self, v):
+        key = float.hex(float(v))
+        if key not in self._consts:
+            self._consts[key] = self.emit("const", float(v), where=self._pre)
+        return self._consts[key]
+
+    def interleave(self, buffers):
+        """Append the buffers' instructions round-robin (independent chains side by side,
+        so that their latencies overlap and shared operands are reused at once)."""
+        its = [iter(x) for x in buffers if x]
+        while its:
+            keep = []
+            for it in its:
+                item = next(it, None)
+                if item is not None:
+                    self.out.append(item)
+                    keep.append(it)
+            its = keep
+
+    def finish(self):
+        """The program, the result of instruction i being value i, and the map from serial
+        numbers to positions."""
+        index = {}
+        code = []
+        for serial, ins in self._pre + self.out:
+            refs = self._REFS[ins[0]]
+            index[serial] = len(code)
+            code.append(tuple(index[x] if i in refs else x for i, x in enumerate(ins)))
+        return code, index
+
+    def add(self, a, b):
+        if a is None:
+            return b
+        if b is None:
+            return a
+        return self.emit("add", a, b)
+
+    def sub(self, a, b):
+        if b is None:
+            return a
+        if a is None:
+            return self.emit("neg", b)
+        return self.emit("sub", a, b)
+
+    def mul(self, a, b):
+        if a is None or b is None:
+            return None
+        return self.emit("mul", a, b)
+
+    def fma(self, a, b, c):
+        """a * b + c with one rounding."""
+        if a is None or b is None:
+            return c
+        if c is None:
+            return self.emit("mul", a, b)
+        return self.emit("fma", a, b, c)
+
+    def div(self, a, b):
+        return None if a is None else self.emit("div", a, b)
+
+    def neg(self, a):
+        """-a, each value negated once (the dot products' signed terms reuse it)."""
+        if a is None:
+            return None
+        if a not in self._negs:
+            # the operand belongs to an earlier group: the negation goes before the group
+            # being built, where every buffer of it may use it
+            self._negs[a] = self.emit("neg", a, where=self.out)
+        return self._negs[a]
+
+    def zero_if_none(self, a):
+        return self.const(0.0) if a is None else a
+
+    def pow0(self, x, alpha):
+        """x^alpha (zeroth coefficient): with 2 alpha an integer by products and one sqrt."""
+        if (2 * alpha).is_integer():
+            m = int(abs(2 * alpha))
+            q = None
+            for _ in range(m // 2):
+                q = x if q is None else self.mul(q, x)
+            if m % 2:
+                r = self.emit("sqrt", x)
+                q = r if q is None else self.mul(q, r)
+            return self.div(self.const(1.0), q) if alpha < 0 else q
+        return self.emit("pow", x, self.const(alpha))
+
+
+def _dot(b, terms, acc=None):
+    """acc + sum over (x, y) in terms of x * y, in order, one fused multiply-add per term
+    (zeros skipped)."""
+    for x, y in terms:
+        acc = b.fma(x, y, acc)
+    return acc
+
+
+def program(dec, p, tables=False):
+    """The straight-line program of the Taylor coefficients of ``dec`` to order ``p``.
+
+    With ``tables``, also the value of every slot's coefficients (``c[slot][k]``, None for an
+    exact zero) and of the per-slot quantities of order 0 that later orders reuse (``aux``):
+    what a program continued to higher orders needs.
+
+    Returns
+    -------
+    list of tuple
+        Instructions ``(kind, operands...)``, the result of instruction i being value i:
+        ``("load", i)`` X[i, 0]; ``("param", j)``; ``("const", v)``; ``("add"|"sub"|"mul"|
+        "div", a, b)``; ``("fma", a, b, c)`` a * b + c rounded once; ``("neg"|"sqrt", a)``;
+        ``("pow", a, c)`` (c the exponent's constant);
+        ``("select", t, a, b)`` (a where t <= 0, else b); ``("store", i, k, v)`` X[i, k] = v.
+    """
+    b = _Builder()
+    ops, inv = dec.ops, dec.invariant
+    ns = len(ops)
+    c = [[None] * p for _ in range(ns)]  # c[slot][k]: value of the k-th coefficient
+    aux = [None] * ns  # per-slot values of level 0 reused later (2 c_0, u_0, the select test)
+    for i in range(dec.n):
+        c[i][0] = b.emit("load", i)
+    # depth of a slot within a level: its level-k value needs those of its operands
+    depth = [0] * ns
+    for s in range(dec.n, ns):
+        depth[s] = 1 + max((depth[a] for a in ops[s][1]), default=0)
+    groups = {}
+    for s in range(dec.n, ns):
+        groups.setdefault(depth[s], []).append(s)
+    order = [groups[d] for d in sorted(groups)]
+    for k in range(p):
+        for group in order:
+            buffers = []
+            for s in group:
+                if inv[s] and k > 0:
+                    continue
+                b.cur = []
+                buffers.append(b.cur)
+                _level(b, ops[s], s, k, c, aux)
+            b.cur = b.out
+            b.interleave(buffers)
+        # the next level of the state
+        scale = b.const(1.0 / (k + 1))
+        for i, o in enumerate(dec.outputs):
+            x = b.mul(c[o][k], scale) if not (inv[o] and k > 0) else None
+            x = b.zero_if_none(x)
+            if k + 1 < p:
+                c[i][k + 1] = x
+            b.emit("store", i, k + 1, x)
+    code, index = b.finish()
+    if not tables:
+        return code
+
+    def renumber(v):
+        if v is None:
+            return None
+        if isinstance(v, (list, tuple)):
+            return type(v)(renumber(x) for x in v)
+        return index[v]
+
+    return code, renumber(c), renumber(aux)
+
+
+def _level(b, entry, s, k, c, aux):
+    """Emit the k-th coefficient of slot ``s`` (operation ``entry``) into ``c[s][k]``."""
+    op, a, v = entry
+    if op == "const":
+        r = b.const(v)
+    elif op == "param":
+        r = b.emit("param", v)
+    elif op == "add":
+        r = b.add(c[a[0]][k], c[a[1]][k])
+    elif op == "sub":
+        r = b.sub(c[a[0]][k], c[a[1]][k])
+    elif op == "neg":
+        r = b.neg(c[a[0]][k])
+    elif op == "mul":
+        x, y = c[a[0]], c[a[1]]
+        r = _dot(b, ((x[j], y[k - j]) for j in range(k + 1)))
+    elif op == "square":
+        x = c[a[0]]
+        if k == 0:
+            r = b.mul(x[0], x[0])
+            aux[s] = b.add(x[0], x[0])
+        else:
+            # the middle terms doubled, then the term 2 a_0 a_k (the largest) last
+            r = _dot(b, ((x[j], x[k - j]) for j in range(1, (k + 1) // 2)))
+            r = b.add(r, r) if r is not None else None
+            if k % 2 == 0:
+                r = b.fma(x[k // 2], x[k // 2], r)
+            r = b.fma(aux[s], x[k], r)
+    elif op == "div":
+        x, y = c[a[0]], c[a[1]]
+        if k == 0:
+            r = b.div(x[0], y[0])
+        else:
+            acc = x[k]
+            for j in range(1, k + 1):
+                acc = b.fma(b.neg(y[j]), c[s][k - j], acc)
+            r = b.div(acc, y[0])
+    elif op == "sqrt":
+        x = c[a[0]]
+        if k == 0:
+            r = b.emit("sqrt", x[0])
+            aux[s] = b.add(r, r)
+        else:
+            half = _dot(b, ((c[s][j], c[s][k - j]) for j in range(1, (k + 1) // 2)))
+            acc = b.add(half, half) if half is not None else None
+            if k % 2 == 0:
+                acc = b.fma(c[s][k // 2], c[s][k // 2], acc)
+            r = b.div(b.sub(x[k], acc), aux[s])
+    elif op == "pow":
+        x = c[a[0]]
+        if k == 0:
+            r = b.pow0(x[0], v)
+        else:
+            acc = None
+            for j in range(k):
+                w = v * (k - j) - j
+                acc = b.fma(b.mul(b.const(w), x[k - j]), c[s][j], acc)
+            r = b.div(acc, b.mul(b.const(k), x[0])) if acc is not None else None
+    elif op == "powm1":
+        sv, uv = c[a[0]], c[a[1]]
+        if k == 0:
+            r, aux[s] = _powm1_zeroth(b, sv[0], uv[0], v)
+        else:
+            acc = b.mul(b.const(v * k), uv[k])
+            for j in range(k):
+                w = v * (k - j) - j
+                acc = b.fma(b.mul(b.const(w), uv[k - j]), c[s][j], acc)
+            r = b.div(acc, b.mul(b.const(k), aux[s])) if acc is not None else None
+    elif op == "offset_sum":
+        x, tot, fs = c[a[0]], c[a[1]], [c[f] for f in a[2:]]
+        if k == 0:
+            aux[s] = [_two_sum(b, x[0], b.const(hi), lo) for hi, lo in v]
+            acc = None
+        else:
+            acc = _dot(b, ((tot[j], x[k - j]) for j in range(k)))
+        for f, (_, lo) in zip(fs, aux[s]):
+            acc = b.fma(f[k], lo, acc)
+        for f, (hi, _) in zip(fs, aux[s]):
+            acc = b.fma(f[k], hi, acc)
+        r = acc
+    elif op == "dot":
+        # j-major: every pair's term j before any term j + 1 (the looped form's order)
+        pairs = [(c[a[2 * i]], c[a[2 * i + 1]], sg) for i, sg in enumerate(v)]
+        r = None
+        for j in range(k + 1):
+            for x, y, sg in pairs:
+                if x[j] is not None and y[k - j] is not None:
+                    r = b.fma(x[j] if sg > 0 else b.neg(x[j]), y[k - j], r)
+    elif op == "select":
+        t, x, y = c[a[0]], c[a[1]], c[a[2]]
+        if x[k] is None and y[k] is None:
+            r = None
+        else:
+            r = b.emit("select", t[0], b.zero_if_none(x[k]), b.zero_if_none(y[k]))
+    else:
+        raise ValueError(f"unknown operation {op!r}")
+    c[s][k] = r
+
+
+def _two_sum(b, x, hi, lo):
+    """x + (hi + lo) as a double-double (s, e): TwoSum(x, hi), then its error plus lo."""
+    s = b.add(x, hi)
+    z = b.sub(s, x)
+    e = b.add(b.sub(x, b.sub(s, z)), b.sub(hi, z))
+    return s, b.add(e, b.const(lo))
+
+
+def _powm1_zeroth(b, s, u, alpha):
+    """Zeroth coefficient of powm1 (both forms, then the choice) and the u_0 of its recurrence."""
+    n = int(abs(2 * alpha))
+    coeffs = [math.comb(n, i) for i in range(n, 0, -1)]
+    poly = b.const(coeffs[0])
+    for cf in coeffs[1:]:
+        poly = b.fma(s, poly, b.const(cf))
+    one = b.const(1.0)
+    w = b.add(one, s)
+    q = b.pow0(w, n / 2.0)
+    if alpha > 0:
+        far = b.div(b.mul(s, poly), b.add(q, one))
+    else:
+        far = b.div(b.mul(b.neg(s), poly), b.mul(q, b.add(one, q)))
+    near = b.sub(b.pow0(u, alpha), one)
+    t = b.add(s, b.const(0.5))
+    return b.emit("select", t, near, far), b.emit("select", t, u, w)
+
+
+def _fma_exact(a, b, c):
+    """One correctly rounded a * b + c by exact rational arithmetic (any finite inputs)."""
+    if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+        try:
+            return float(Fraction(a) * Fraction(b) + Fraction(c))
+        except OverflowError:
+            return a * b + c  # overflows either way
+    return a * b + c
+
+
+_SPLIT = 134217729.0  # 2^27 + 1 (Veltkamp)
+
+
+def fma(a, b, c):
+    """``a * b + c`` rounded once (IEEE fused multiply-add), elementwise on arrays.
+
+    Method: the product exactly as ``uh + ul`` (Dekker), ``c + uh = th + tl`` exactly
+    (TwoSum), then ``RN(th + RO(tl + ul))`` with RO rounding to odd (Boldo & Melquiond, IEEE
+    Trans. Comput. 57, 2008): correctly rounded.  Elements where the error-free steps could
+    underflow or overflow (or are not finite) are done in exact rational arithmetic.
+    """
+    a, b, c = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float),
+                                  np.asarray(c, float))
+    with np.errstate(all="ignore"):
+        uh = a * b
+        t = _SPLIT * a
+        ah = t - (t - a)
+        al = a - ah
+        t = _SPLIT * b
+        bh = t - (t - b)
+        bl = b - bh
+        ul = ((ah * bh - uh) + ah * bl + al * bh) + al * bl
+        th = c + uh
+        z = th - c
+        tl = (c - (th - z)) + (uh - z)
+        v = tl + ul
+        z = v - tl
+        e = (tl - (v - z)) + (ul - z)  # tl + ul = v + e exactly
+        even = (v.view(np.int64) & 1) == 0
+        bump = (e != 0.0) & even
+        v = np.where(bump, np.nextafter(v, np.where(e > 0, np.inf, -np.inf)), v)
+        out = th + v
+        big = np.maximum(np.maximum(np.abs(a), np.abs(b)), np.abs(c))
+        tiny = np.minimum(np.abs(uh), np.abs(c))
+        bad = ~np.isfinite(out) | (big > 2.0 ** 995) | ((tiny < 2.0 ** -960) & (uh != 0))
+    if bad.any():
+        out = np.array(out)
+        for i in zip(*np.nonzero(bad)):
+            out[i] = _fma_exact(float(a[i]), float(b[i]), float(c[i]))
+    return out
+
+
+def run_program(code, X, params):
+    """Evaluate a program of :func:`program` with numpy (the reference for the generated code).
+
+    Parameters
+    ----------
+    code : list of tuple
+    X : ndarray, shape (n, p + 1, m)
+        Column 0 holds m states; columns 1..p are filled.
+    params : ndarray, shape (n_params, m)
+    """
+    vals = [None] * len(code)
+    with np.errstate(all="ignore"):
+        for i, ins in enumerate(code):
+            kind = ins[0]
+            if kind == "mul":
+                vals[i] = vals[ins[1]] * vals[ins[2]]
+            elif kind == "fma":
+                vals[i] = fma(vals[ins[1]], vals[ins[2]], vals[ins[3]])
+            elif kind == "add":
+                vals[i] = vals[ins[1]] + vals[ins[2]]
+            elif kind == "sub":
+                vals[i] = vals[ins[1]] - vals[ins[2]]
+            elif kind == "div":
+                vals[i] = vals[ins[1]] / vals[ins[2]]
+            elif kind == "neg":
+                vals[i] = -vals[ins[1]]
+            elif kind == "const":
+                vals[i] = np.full(X.shape[2], ins[1])
+            elif kind == "load":
+                vals[i] = X[ins[1], 0].copy()
+            elif kind == "param":
+                vals[i] = params[ins[1]].copy()
+            elif kind == "sqrt":
+                vals[i] = np.sqrt(vals[ins[1]])
+            elif kind == "pow":
+                vals[i] = np.power(vals[ins[1]], vals[ins[2]])
+            elif kind == "select":
+                vals[i] = np.where(vals[ins[1]] <= 0.0, vals[ins[2]], vals[ins[3]])
+            elif kind == "store":
+                X[ins[1], ins[2]] = vals[ins[3]]
+            else:
+                raise ValueError(f"unknown instruction {kind!r}")
+    return X
+
+
+def taylor_coefficients(dec, x0, p, params=()):
+    """Normalised Taylor coefficients ``X[i, k] = x_i^(k) / k!`` to order ``p`` of the solution
+    through ``x0``, by the reference evaluator.
+
+    Parameters
+    ----------
+    dec : Decomposition
+    x0 : array_like, shape (n,) or (n, m)
+    p : int
+    params : array_like, shape (n_params,) or (n_params, m)
+
+    Returns
+    -------
+    ndarray, shape (n, p + 1) or (n, p + 1, m)
+    """
+    x0 = np.asarray(x0, dtype=float)
+    single = x0.ndim == 1
+    x0 = x0.reshape(dec.n, -1)
+    m = x0.shape[1]
+    par = np.asarray(params, dtype=float).reshape(len(dec.params), -1)
+    par = np.broadcast_to(par, (len(dec.params), m))
+    X = np.zeros((dec.n, p + 1, m))
+    X[:, 0] = x0
+    run_program(program(dec, p), X, par)
+    return X[:, :, 0] if single else X
