@@ -2,7 +2,9 @@
 
 The polynomial-relation (substitution) method: for one L4 mode the slave coordinates are
 written as polynomials of the master coordinate and its velocity, the motion reduces to one
-degree of freedom, and a Lindstedt-Poincare series solves it to any order.  Numba integrators,
+degree of freedom, and a Lindstedt-Poincare series solves it to any order; with several master
+modes the slaves are polynomials of all of them and a series in several frequencies gives the
+invariant tori (quasi-periodic motion, :func:`build_torus_model`).  Numba integrators,
 differential correction and continuation verify and extend the series.
 
 Every state is in the synodic barycentric frame, nondimensional (see :mod:`orbits.model.cr3bp`).
@@ -36,6 +38,8 @@ _EXPORTS = {
     "closure_error": "periodic", "correct_orbit": "periodic", "verify_orbit": "periodic",
     "PeriodicOrbit": "periodic", "Stability": "periodic", "Verification": "periodic",
     "build_model": "series.models", "SeriesOrbit": "series.verdict",
+    "build_torus_model": "series.torus", "TorusModel": "series.torus",
+    "TorusState": "series.torus",
     "follow_family": "continuation", "continue_in_mass_ratio": "continuation",
     "Family": "continuation", "Member": "continuation",
     "convergence_sweep": "products.studies",

@@ -8,4 +8,9 @@ Lindstedt-Poincare series -> the series model and the verdict on each orbit.
 relation engine built on them; :mod:`.models` is the one model class; :mod:`.verdict` holds the
 orbit result and its predicted closure error; :mod:`.symbolic` and :mod:`.symbolic_vertical`
 are exact sympy derivations of the low orders, for checking.
+
+Several masters (quasi-periodic tori): :mod:`.graded` holds the truncated polynomials in 2m
+complex variables, :mod:`.torus_relations` the invariant manifold of m master modes and the
+reduced m-DOF equations, :mod:`.torus_lindstedt` the Lindstedt-Poincare series in m
+frequencies, :mod:`.torus` the built torus model.
 """
