@@ -91,9 +91,12 @@ def kernel_call(state, period, tol, kern=kernels):
     n = y0.shape[0]
     y_out, y_move = np.empty(n), np.empty(n)
     no_times, no_rows = np.empty(0), np.empty((0, n))
+    # the abort flag (orbits.integrate.interrupt), for a kernel that takes one
+    abort = (np.zeros(1, dtype=np.int64),) if kern.taylor_run.py_func.__code__.co_argcount > 17 \
+        else ()
     return lambda: kern.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
                                    DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, 0, 0.0, 0, 0,
-                                   no_times, no_rows)
+                                   no_times, no_rows, *abort)
 
 
 def hy_system(mu):

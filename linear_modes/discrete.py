@@ -325,7 +325,7 @@ def gyroscopic_substitution_modes(mass, gyroscopic, stiffness, master=0):
     eigenproblem (:func:`gyroscopic_eigen_modes`).  Roots are isolated as described in
     :func:`substitution_modes`.
     """
-    m, k, g, master = _check_system(mass, stiffness, gyroscopic, master)
+    m, k, g, master = _check_system(mass, stiffness, _square("gyroscopic", gyroscopic), master)
 
     def dyn(w):
         return k + 1j * w * g - w * w * m

@@ -27,7 +27,7 @@ import numpy as np
 import numpy.polynomial.polynomial as npoly
 
 from orbits.plumbing.checks import check_finite, check_integer, check_positive
-from orbits.plumbing.errors import NumericalFailure
+from orbits.plumbing.errors import InputError, NumericalFailure
 from orbits.plumbing.results import Result
 
 from ._roots import MAX_RITZ_MODES  # noqa: F401 (re-exported)
@@ -201,7 +201,7 @@ def core_rotation_ratio(beam, n, angular_frequency):
         lambda (dimensionless).
     """
     if not isinstance(beam, SandwichBeam):
-        raise TypeError(f"beam must be a SandwichBeam, got {type(beam).__name__}")
+        raise InputError(f"beam must be a SandwichBeam, got {type(beam).__name__}")
     n = check_integer("n", n, low=1)
     omega = check_finite("angular_frequency", angular_frequency)
     num, den = _ratio_polynomials(beam, n)
@@ -305,7 +305,7 @@ def _arguments(modes, beam, ritz=False):
                if ritz else check_modes(modes, MAX_MODES))
     beam = SandwichBeam() if beam is None else beam
     if not isinstance(beam, SandwichBeam):
-        raise TypeError(f"beam must be a SandwichBeam, got {type(beam).__name__}")
+        raise InputError(f"beam must be a SandwichBeam, got {type(beam).__name__}")
     _check_scales(beam, n_modes)
     return n_modes, beam
 

@@ -235,6 +235,7 @@ def assumed_mode_integrals(modes, length=1.0):
         ``"e1c"``: int eta' chi^T, ``"e2c1"``: int eta'' chi'^T, ``"cc"``: int chi chi^T,
         ``"c1c1"``: int chi' chi'^T.
     """
+    modes, length = check_modes(modes, MAX_RITZ_MODES), check_positive("length", length)
     n = np.arange(1, modes + 1)
     # the integrands are trigonometric of frequency <= 2 N pi / L: 4N + 40 nodes integrate them
     # to rounding

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from .fields import JIT, distance2_min
-from .status import COLLISION, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
+from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 
 # DOP853 coefficients (Hairer's DOP853 Fortran code; the same numbers as scipy's
 # dop853_coefficients.py).  Stages 0-11 make the step, stage 12 is f(t + h, y_new), stages
@@ -171,12 +171,15 @@ def _stages(rhs, K, y, h, mu, work, first, last):
 # The integrator kernel
 # ---------------------------------------------------------------------------------------------
 @njit(**JIT)
-def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples):
+def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples,
+           abort):
     """Integrate from t = 0 to ``t_end`` (either sign); see the module docstring.
 
     Writes the last state reached into ``y_out`` and the states at ``times`` (sorted in the
-    direction of integration) into the rows of ``samples``.  Returns ``(status, t, steps,
-    rejected, evaluations, n_sampled)``.  Work arrays are allocated once, before the step loop.
+    direction of integration) into the rows of ``samples``.  A nonzero ``abort[0]``, read
+    before every step (another thread sets it), ends the run with status INTERRUPTED.
+    Returns ``(status, t, steps, rejected, evaluations, n_sampled)``.  Work arrays are
+    allocated once, before the step loop.
     """
     n = y0.shape[0]
     # one allocation for all work arrays: 16 stages, 7 interpolant rows, y, y_new, work, scale
@@ -234,6 +237,9 @@ def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y
     while status == SUCCESS and direction * (t - t_end) < 0.0:
         if steps >= max_steps:
             status = MAX_STEPS
+            break
+        if abort[0] != 0:
+            status = INTERRUPTED
             break
         min_step = 10.0 * abs(np.nextafter(t, direction * np.inf) - t)
         if h_abs < min_step:

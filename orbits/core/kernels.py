@@ -1,10 +1,13 @@
 """Cached entry points: the steppers with the CR3BP field fixed, single run and batch.
 
 ``taylor_run`` / ``dop853_run`` integrate one vector; ``taylor_batch`` / ``dop853_batch`` run
-independent single runs over the rows of a 2-D array, one after the other, with the GIL
-released (no samples, no events): :func:`orbits.integrate.propagate_batch` runs slices of a
-batch on threads.  (Not ``prange``: its parfor lowering adds much compile time to the two
-batch kernels, and threads over slices are as fast.)  The Taylor field works centred on L4
+independent single runs over the rows of a 2-D array, one after the other (no samples, no
+events): :func:`orbits.integrate.propagate_batch` runs slices of a batch on threads.  (Not
+``prange``: its parfor lowering adds much compile time to the two batch kernels, and threads
+over slices are as fast.)  Every entry point releases the GIL and takes ``abort``, a
+one-element int64 array read before every step: another thread sets it to stop the run
+(status INTERRUPTED; a batch gives that status to every row not finished), which is how
+:mod:`orbits.integrate.interrupt` makes Ctrl-C prompt.  The Taylor field works centred on L4
 (:mod:`orbits.core.series`); ``taylor_run`` shifts in and out around the stepper, every
 argument is barycentric, and it also writes ``y_move``, the final minus the initial vector
 formed in the centred coordinates (exact to well below ulp(X) when the closure is small).  The
@@ -30,28 +33,29 @@ from .dop853 import dop853
 from .fields import JIT
 from .taylor import taylor
 
-# the batch loops release the GIL: the Python API runs slices of a batch on threads
+# every entry point releases the GIL: the batch runs slices on threads, and a single run in
+# the main thread lets the thread that sets ``abort`` run
 _NOGIL = dict(JIT, nogil=True)
 
 
-@njit(**JIT)
+@njit(**_NOGIL)
 def taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y_move,
-               samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y):
+               samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, abort):
     n = y0.shape[0]
     return taylor(series.cr3bp, series.N_AUX, fields.positions(n), series.origin(mu, n), y0,
                   t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y_move, samples,
-                  ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y)
+                  ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, abort)
 
 
-@njit(**JIT)
-def dop853_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples):
+@njit(**_NOGIL)
+def dop853_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples, abort):
     return dop853(fields.cr3bp, fields.positions(y0.shape[0]), y0, t_end, mu, rtol, atol, times,
-                  max_steps, min_radius, y_out, samples)
+                  max_steps, min_radius, y_out, samples, abort)
 
 
 @njit(**_NOGIL)
 def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
-                 err_out):
+                 err_out, abort):
     n = y0s.shape[1]
     no_times = np.empty(0)
     no_samples = np.empty((0, n))
@@ -60,7 +64,7 @@ def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, sta
     for k in range(y0s.shape[0]):
         status, t, steps, err, _, _, _ = taylor_run(
             y0s[k], t_ends[k], mu, rtol, atol, no_times, max_steps, min_radius, y_outs[k],
-            y_move, no_samples, zero, 0.0, zero, zero, no_times, no_samples)
+            y_move, no_samples, zero, 0.0, zero, zero, no_times, no_samples, abort)
         stats[k, 0] = status
         stats[k, 1] = steps
         stats[k, 2] = 0
@@ -71,13 +75,13 @@ def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, sta
 
 @njit(**_NOGIL)
 def dop853_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
-                 err_out):
+                 err_out, abort):
     no_times = np.empty(0)
     no_samples = np.empty((0, y0s.shape[1]))
     for k in range(y0s.shape[0]):
         status, t, steps, rejected, nfev, _ = dop853_run(
             y0s[k], t_ends[k], mu, rtol, atol, no_times, max_steps, min_radius, y_outs[k],
-            no_samples)
+            no_samples, abort)
         stats[k, 0] = status
         stats[k, 1] = steps
         stats[k, 2] = rejected

@@ -57,7 +57,7 @@ import numpy as np
 from numba import njit
 
 from .fields import JIT, distance2_min
-from .status import COLLISION, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
+from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 
 _EPS = 2.220446049250313e-16
 
@@ -179,7 +179,8 @@ def _shift_out(hi, lo, origin, i):
 
 @njit(inline="always", **JIT)
 def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_steps,
-           min_radius, y_out, y_move, samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y):
+           min_radius, y_out, y_move, samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y,
+           abort):
     """Integrate from t = 0 to ``t_end`` (either sign); see the module docstring.
 
     ``series`` works in coordinates centred on ``origin`` (a double-double, shape (2, n), see
@@ -188,9 +189,10 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
     difference from ``y0`` (formed in the centred coordinates, before rounding to the
     caller's) into ``y_move``, the states at ``times`` (sorted in the direction of
     integration) into ``samples`` and the first ``ev_max`` kept crossings into ``ev_t`` /
-    ``ev_y`` (``ev_max = 0``: no events).  Returns ``(status, t, steps, error_estimate,
-    n_sampled, n_events, max_order)``.  Inlined into the entry point that fixes the field
-    (:mod:`orbits.core.kernels`), which spares a compile of its own.
+    ``ev_y`` (``ev_max = 0``: no events).  A nonzero ``abort[0]``, read before every step
+    (another thread sets it), ends the run with status INTERRUPTED.  Returns ``(status, t,
+    steps, error_estimate, n_sampled, n_events, max_order)``.  Inlined into the entry point
+    that fixes the field (:mod:`orbits.core.kernels`), which spares a compile of its own.
     """
     n = y0.shape[0]
     p_max = order_for(min(rtol, atol))
@@ -237,6 +239,9 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
     while not done:
         if steps >= max_steps:
             status = MAX_STEPS
+            break
+        if abort[0] != 0:
+            status = INTERRUPTED
             break
         xnorm = 0.0  # of the centred state: rtol is relative to the distance from the origin
         for i in range(n):

@@ -41,6 +41,9 @@ closer than ``min_radius`` to a primary: a numerical guard against the 1/r singu
 1e-6, far below the physical radii of the named systems' bodies; pass a physical radius to
 detect impacts), ``NON_FINITE`` (overflow or NaN; the reached state is the last finite one).
 
+Ctrl-C, SIGTERM and SIGHUP stop a compiled run within a step (status ``INTERRUPTED``, never
+returned: the signal's exception is raised, see :mod:`.interrupt`).
+
 The first call of a process that has to compile the numba kernels (no valid on-disk cache)
 says so in one line on stderr.
 
@@ -51,6 +54,8 @@ Modules
     :func:`propagate_to_event` (these load numba).
 :mod:`.results`
     :class:`Propagation`, :class:`BatchPropagation`, :class:`Crossings`.
+:mod:`.interrupt`
+    The abort flag of the kernels and the thread that sets it on a stopping signal.
 :mod:`.limits`, :mod:`.validation`
     Defaults, limits, status codes; argument checks (no numba).
 """
@@ -62,11 +67,11 @@ _EXPORTS = {
                     "api"),
     **dict.fromkeys(("Propagation", "BatchPropagation", "Crossings"), "results"),
     **dict.fromkeys(("STATUS_MESSAGES", "SUCCESS", "MAX_STEPS", "STEP_UNDERFLOW", "COLLISION",
-                     "NON_FINITE", "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_MAX_STEPS",
-                     "DEFAULT_MIN_RADIUS", "RTOL_FLOOR", "TAYLOR_RTOL_FLOOR", "MAX_TOLERANCE",
-                     "METHODS", "COMPONENTS"), "limits"),
+                     "NON_FINITE", "INTERRUPTED", "DEFAULT_RTOL", "DEFAULT_ATOL",
+                     "DEFAULT_MAX_STEPS", "DEFAULT_MIN_RADIUS", "RTOL_FLOOR", "TAYLOR_RTOL_FLOOR",
+                     "MAX_TOLERANCE", "METHODS", "COMPONENTS"), "limits"),
 }
 __all__ = sorted(_EXPORTS)
 
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, ("api", "limits", "results",
-                                                         "validation"))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, ("api", "interrupt", "limits",
+                                                         "results", "validation"))

@@ -8,10 +8,12 @@ import numpy as np
 from numba.core import event as _numba_event
 
 from ..core import kernels
+from ..core.status import INTERRUPTED
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from .limits import (COMPONENTS, DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS, DEFAULT_RTOL,
                      STATUS_MESSAGES, SUCCESS)
+from .interrupt import batch_flag as _batch_flag, flag as _flag, handle_pending
 from .results import BatchPropagation, Crossings, _propagation
 from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
                          _check_limits, _check_method, _check_mu, _check_times,
@@ -52,16 +54,24 @@ def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, 
     t_arr = _NO_TIMES if t_eval is None else t_eval
     samples = _NO_ROWS[width] if t_eval is None else np.empty((t_eval.shape[0], width))
     y_out = np.empty(width)
+    y_move = np.empty(width) if method == "taylor" else None
+    abort = _flag()
+    while True:
+        if method == "taylor":
+            status, t, steps, err, _, _, order = kernels.taylor_run(
+                y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, y_move, samples,
+                0, 0.0, 0, 0, _NO_TIMES, _NO_ROWS[width], abort)
+        else:
+            status, t, steps, rejected, nfev, _ = kernels.dop853_run(
+                y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, samples, abort)
+        if status != INTERRUPTED:
+            break
+        handle_pending()  # KeyboardInterrupt, say, raised here
+        abort[0] = 0  # the handler returned: again
     if method == "taylor":
-        y_move = np.empty(width)
-        status, t, steps, err, _, _, order = kernels.taylor_run(
-            y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, y_move, samples,
-            0, 0.0, 0, 0, _NO_TIMES, _NO_ROWS[width])
         rejected, nfev = 0, steps
         move = y_move[:n].copy() if stm else y_move
     else:
-        status, t, steps, rejected, nfev, _ = kernels.dop853_run(
-            y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, samples)
         err, order = None, 0
         move = y_out[:n] - x0
     if status != SUCCESS:
@@ -146,15 +156,32 @@ def _usable_cores():
 
 
 def _run_slices(kernel, workers, arrays, scalars):
-    """``kernel`` (a batch kernel, GIL released) on ``workers`` contiguous slices of the rows of
-    ``arrays`` at once, one thread each.  A Ctrl-C stops the wait at once (the slices already
-    running finish in the background: compiled code cannot be interrupted)."""
+    """``kernel`` (a batch kernel, GIL released) on the rows of ``arrays``, in ``workers``
+    contiguous slices at once, one thread each.  A stopping signal (Ctrl-C) stops every slice
+    within a step (:mod:`.interrupt`): its exception is raised once all have returned, and
+    the rows a signal whose handler returned cut short are run again."""
+    with _batch_flag() as abort:
+        _slices(kernel, workers, arrays, scalars, abort)
+        stats = arrays[3]
+        while True:
+            cut = np.flatnonzero(stats[:, 0] == INTERRUPTED)
+            if not cut.size:
+                return
+            handle_pending()
+            abort[0] = 0
+            again = tuple(a[cut] for a in arrays)
+            _slices(kernel, min(workers, cut.size), again, scalars, abort)
+            for a, b in zip(arrays[2:], again[2:]):  # the outputs
+                a[cut] = b
+
+
+def _slices(kernel, workers, arrays, scalars, abort):
     n_rows = arrays[0].shape[0]
     ends = [n_rows * i // workers for i in range(workers + 1)]
 
     def run(a, b):
         y0s, t_ends, y_outs, stats, t_out, err = (x[a:b] for x in arrays)
-        kernel(y0s, t_ends, *scalars, y_outs, stats, t_out, err)
+        kernel(y0s, t_ends, *scalars, y_outs, stats, t_out, err, abort)
 
     if workers == 1:
         run(0, n_rows)
@@ -163,8 +190,11 @@ def _run_slices(kernel, workers, arrays, scalars):
     try:
         for future in [pool.submit(run, a, b) for a, b in zip(ends[:-1], ends[1:])]:
             future.result()
-    finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+    except BaseException:  # Ctrl-C in the wait: every slice stops at its next step (one whose
+        abort[0] = 1       # start the signal interrupted, at its first: the flag stays set)
+        pool.shutdown(wait=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
@@ -192,9 +222,8 @@ def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAUL
     workers : int, optional
         Threads (>= 1), each integrating one contiguous slice of the rows (the compiled
         kernel releases the GIL).  Default: the number of cores this process may use
-        (``os.sched_getaffinity``), at most the number of rows.  A Ctrl-C raises
-        KeyboardInterrupt at once; the slices being integrated finish in the background (the
-        process exits after them).
+        (``os.sched_getaffinity``), at most the number of rows.  A Ctrl-C stops every slice
+        within a step and raises KeyboardInterrupt.
 
     Returns
     -------
@@ -319,9 +348,15 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
     y_out = np.empty(width)
     ev_t = np.empty(count)
     ev_y = np.empty((count, width))
-    status, t, steps, err, _, found, order = kernels.taylor_run(
-        y0, t_max, mu, rtol, atol, _NO_TIMES, max_steps, min_radius, y_out, np.empty(width),
-        _NO_ROWS[width], comp, value, int(direction), count, ev_t, ev_y)
+    abort = _flag()
+    while True:
+        status, t, steps, err, _, found, order = kernels.taylor_run(
+            y0, t_max, mu, rtol, atol, _NO_TIMES, max_steps, min_radius, y_out, np.empty(width),
+            _NO_ROWS[width], comp, value, int(direction), count, ev_t, ev_y, abort)
+        if status != INTERRUPTED:
+            break
+        handle_pending()
+        abort[0] = 0
     if status != SUCCESS:
         raise _failure(status, t, y_out, n, steps, 0, steps, stm)
     if found < count:

@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from ..core.status import COLLISION, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
+from ..core.status import (COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW,
+                           SUCCESS)
 
 STATUS_MESSAGES = {
     SUCCESS: "success",
@@ -10,6 +11,7 @@ STATUS_MESSAGES = {
     STEP_UNDERFLOW: "step size underflow (step below 10 * spacing(t))",
     COLLISION: "closer than min_radius to a primary",
     NON_FINITE: "non-finite value (overflow or NaN in the state or its Taylor coefficients)",
+    INTERRUPTED: "interrupted by a signal (Ctrl-C, SIGTERM or SIGHUP)",
 }
 
 DEFAULT_RTOL = DEFAULT_ATOL = 1e-15

@@ -279,6 +279,7 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
     cr3bp.check_master(master)
     orders = _check_orders(orders)
     amps = _check_amplitudes(amplitudes)
+    correct = checks.check_flag("correct", correct)
     if correct:
         rtol, atol = check_correction_tolerances(rtol, atol)
     else:

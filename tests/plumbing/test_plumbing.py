@@ -145,6 +145,24 @@ def test_help_imports_only_the_command_asked_for():
                    for m in loaded)
 
 
+def test_the_toolkit_face_re_exports_its_parts():
+    """The commands import every toolkit name from :mod:`orbits.plumbing.cli`; the names live
+    in the modules of one idea each, and the face gives the same objects."""
+    from orbits.plumbing import options, outputs, streams
+
+    homes = {options: ("OneLineParser", "add_json", "finite_float", "gather_numbers",
+                       "int_option", "number_list"),
+             outputs: ("check_out_dir", "check_out_files", "check_outputs"),
+             streams: ("TERMINATING", "StdoutError", "Terminated", "emit")}
+    for module, names in homes.items():
+        for name in names:
+            assert getattr(cli, name) is getattr(module, name), name
+            if callable(getattr(module, name)):  # defined there, not imported there
+                assert getattr(module, name).__module__ == module.__name__, name
+    assert set(cli.__all__) >= {n for names in homes.values() for n in names}
+    assert {"Report", "Command", "main", "build_parser"} <= set(cli.__all__)
+
+
 def test_numba_cache_falls_back_when_nothing_is_writable(monkeypatch, tmp_path):
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     # a read-only package directory and no usable home cache: both places refuse
