@@ -47,6 +47,8 @@ orbit where the out-of-plane index is +1, located on the planar family and named
 points it winds around).
 """
 
+import numbers
+
 import numpy as np
 
 from ..periodic.reversible import check_reversing, crossing_guess
@@ -101,8 +103,11 @@ def follow_axial_family(mass_ratio, count=700, step=0.02, side=1, progress=None,
     # checked before the vertical family's run, not after it
     checks.check_integer("count", count, low=1)
     checks.check_positive("step", step)
-    if side not in (1, -1):
-        raise InputError(f"side must be 1 or -1, got {side!r}")
+    if (isinstance(side, (bool, np.bool_)) or not isinstance(side, numbers.Real)
+            or side not in (1, -1)):  # True == 1 to Python, not to a user
+        raise InputError(f"side must be 1 or -1, got {checks.shown(side)}")
+    vertical_step = checks.check_positive("vertical_step", vertical_step)
+    vertical_count = checks.check_integer("vertical_count", vertical_count, low=1)
     state, period = vertical_seed(mass_ratio, VERTICAL_SEED_AMPLITUDE)
     vertical = follow_spatial_family(
         mass_ratio, "vertical", state, period, count=vertical_count, step=vertical_step,

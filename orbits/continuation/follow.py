@@ -35,7 +35,7 @@ import numpy as np
 
 from ..model import cr3bp
 from ..periodic.reversible import check_reversing
-from ..periodic.correction import correct_orbit
+from ..periodic.correction import MIN_PERIOD, correct_orbit
 from ..periodic.shooting import shooting_of
 from ..periodic.symmetric import image_distance
 from ..plumbing import checks
@@ -62,10 +62,12 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
     mass_ratio : float
         0 < mu < Routh's value.
     family : str
-        Label of the family ('long', 'short', 'vertical', 'axial', ...).
+        Label of the family ('long', 'short', 'vertical', 'axial', ...): any non-empty string.
     seed_state, seed_period : array_like (6,), float
         Guess of the first member (corrected at fixed Jacobi constant); e.g. the series orbit
         of :func:`orbits.series.models.build_vertical_model` or a planar series orbit with z = 0.
+        The period is at least :data:`orbits.periodic.correction.MIN_PERIOD`.  Not read when
+        ``start`` is given.
     count : int
         Maximum number of members.
     step : float
@@ -116,6 +118,15 @@ def follow_spatial_family(mass_ratio, family, seed_state, seed_period, count=60,
     Family
     """
     mu = cr3bp.check_mass_ratio(mass_ratio, l4=True)
+    if not isinstance(family, str) or not family:
+        raise InputError(f"family must be a non-empty string (a label: 'long', 'short', "
+                         f"'vertical', 'axial', ...), got {checks.shown(family)}")
+    if start is None:  # the seed is only read without a start
+        seed_state = checks.check_finite("seed_state", seed_state)
+        if seed_state.shape != (6,):
+            raise InputError(f"seed_state must be six numbers (x, y, z, vx, vy, vz), got "
+                             f"shape {seed_state.shape}")
+        seed_period = checks.check_number("seed_period", seed_period, low=MIN_PERIOD)
     count = checks.check_integer("count", count, low=1)
     step = checks.check_positive("step", step)
     max_resonance_order = checks.check_integer("max_resonance_order", max_resonance_order, low=2)

@@ -51,7 +51,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .cr3bp import ROUTH_MASS_RATIO, check_mass_ratio
-from ..plumbing.checks import check_finite
+from ..plumbing.checks import check_finite, check_flag, shown
 from ..plumbing.errors import InputError
 from ..plumbing.results import Result
 
@@ -245,17 +245,24 @@ def get_system(name, l4=False):
     Raises
     ------
     InputError
-        For an unknown name (the message lists the known ones) or, with ``l4``, a system at or
-        above Routh's mass ratio.
+        For an unknown name (the message lists the known ones), an ``l4`` that is not True or
+        False or, with ``l4``, a system at or above Routh's mass ratio.
     """
-    if isinstance(name, System):
-        system = name
-    else:
-        key = str(name).strip().lower().replace("_", "-").replace(" ", "-")
-        if key not in SYSTEMS:
-            raise InputError(f"system must be one of {', '.join(SYSTEMS)}, got {name!r}")
-        system = SYSTEMS[key]
-    return check_l4_system(system) if l4 else system
+    system = check_system(name, "name")
+    return check_l4_system(system) if check_flag("l4", l4) else system
+
+
+def check_system(system, name="system"):
+    """The :class:`System` that ``system`` names (a catalogue key as in :func:`get_system`, or
+    a System, returned as it is), else InputError naming the parameter ``name``."""
+    if isinstance(system, System):
+        return system
+    key = (system.strip().lower().replace("_", "-").replace(" ", "-")
+           if isinstance(system, str) else None)
+    if key not in SYSTEMS:
+        raise InputError(f"{name} must be one of {', '.join(SYSTEMS)} (a catalogue system, or "
+                         f"a System), got {shown(system)}")
+    return SYSTEMS[key]
 
 
 def check_l4_system(system):
@@ -370,7 +377,7 @@ def closest_approach(states, mass_ratio=None, system=None, times=None):
     -------
     ClosestApproach
     """
-    sys_ = None if system is None else get_system(system)
+    sys_ = None if system is None else check_system(system)
     if mass_ratio is None:
         if sys_ is None:
             raise InputError("closest_approach needs mass_ratio or system")

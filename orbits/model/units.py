@@ -32,9 +32,9 @@ astropy (optional, the ``units`` extra) is never required: when a value is an
 
 import numpy as np
 
-from ..plumbing.checks import check_any_states, check_finite, shown
+from ..plumbing.checks import check_any_states, check_finite, check_flag, shown
 from ..plumbing.errors import InputError
-from .systems import AU_KM, DAY_S, JULIAN_YEAR_S, get_system
+from .systems import AU_KM, DAY_S, JULIAN_YEAR_S, check_system
 
 #: Unit systems: name -> (length unit, time unit).
 UNIT_SYSTEMS = {"nd": ("nd", "nd"), "km-s": ("km", "s"), "km-day": ("km", "day"),
@@ -55,8 +55,9 @@ def check_units(units):
 
 
 def _check_quantity(quantity):
-    if quantity not in QUANTITIES:
-        raise InputError(f"quantity must be one of {', '.join(QUANTITIES)}, got {quantity!r}")
+    if not isinstance(quantity, str) or quantity not in QUANTITIES:
+        raise InputError(f"quantity must be one of {', '.join(QUANTITIES)}, got "
+                         f"{shown(quantity)}")
     return QUANTITIES[quantity]
 
 
@@ -109,7 +110,7 @@ def scale(quantity, units, system):
     """
     lu, tu = _parse(units, quantity)
     a, b = QUANTITIES[quantity]
-    system = get_system(system)
+    system = check_system(system)
     length = 1.0 if lu == "nd" else system.length_km / _LENGTHS[lu]
     time = 1.0 if tu == "nd" else system.time_s / _TIMES[tu]
     return length ** a * time ** b
@@ -174,20 +175,23 @@ def from_units(value, quantity, system, units="nd"):
     -------
     float or ndarray
     """
+    _check_quantity(quantity)
     if _is_quantity(value):
         value, units = _quantity_value(value, quantity)
     factor = scale(quantity, units, system)
-    arr = check_finite(quantity, value)
+    arr = check_finite("value", value)
     with np.errstate(over="ignore"):
-        out = _finite(arr / factor, quantity, units, value)
+        out = _finite(arr / factor, "value", units, value, quantity)
     return float(out) if out.ndim == 0 else out
 
 
-def _finite(out, quantity, units, value):
+def _finite(out, name, units, value, quantity=None):
     """``out`` if every converted value is finite: a conversion that overflows the doubles
-    (``1e308`` nondimensional lengths in km) is refused, not returned as inf."""
+    (``1e308`` nondimensional lengths in km) is refused, not returned as inf.  ``name`` is the
+    parameter, ``quantity`` what it measures when that is one quantity."""
     if not np.all(np.isfinite(out)):
-        raise InputError(f"{quantity} {shown(value)} does not fit in a double in {units!r} "
+        what = "" if quantity is None else f" (a {quantity})"
+        raise InputError(f"{name} {shown(value)}{what} does not fit in a double in {units!r} "
                          "units (the conversion overflows)")
     return out
 
@@ -198,10 +202,11 @@ def to_units(value, quantity, system, units="nd", to_quantity=False):
     ``to_quantity=True`` returns an ``astropy.units.Quantity`` (InputError if astropy is not
     installed).  Other parameters as in :func:`from_units`.
     """
+    to_quantity = check_flag("to_quantity", to_quantity)
     factor = scale(quantity, units, system)
-    arr = check_finite(quantity, value)
+    arr = check_finite("value", value)
     with np.errstate(over="ignore"):
-        out = _finite(arr * factor, quantity, units, value)
+        out = _finite(arr * factor, "value", units, value, quantity)
     if to_quantity:
         return out * astropy_unit(quantity, units)
     return float(out) if out.ndim == 0 else out
@@ -214,6 +219,7 @@ def state_to_units(state, system, units="nd", to_quantity=False):
     velocity unit), or with ``to_quantity=True`` a pair ``(position, velocity)`` of Quantities
     (a Quantity array cannot mix units).
     """
+    to_quantity = check_flag("to_quantity", to_quantity)
     check_units(units)
     s = check_any_states(state)
     dim = s.shape[-1] // 2

@@ -46,7 +46,7 @@ import math
 import numpy as np
 
 from ..model import cr3bp
-from ..plumbing.checks import check_finite, check_positive
+from ..plumbing.checks import check_finite, check_positive, shown
 from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import issue_warnings
 from .expansion import force_expansion
@@ -350,6 +350,8 @@ def build_model(mass_ratio, family="long", order=9, master="tangential"):
     >>> round(orbit.period, 6)
     21.070559
     """
+    if not isinstance(family, str):  # a list or a dict cannot be looked up in the modes
+        raise InputError(f"family must be 'long', 'short' or 'vertical', got {shown(family)}")
     return _build(mass_ratio, family, order, master)
 
 

@@ -96,7 +96,7 @@ def test_get_system_names_and_errors():
     assert systems.get_system(" Sun Jupiter ") is systems.SYSTEMS["sun-jupiter"]
     em = systems.SYSTEMS["earth-moon"]
     assert systems.get_system(em) is em
-    with pytest.raises(InputError, match="system must be one of earth-moon, sun-earth"):
+    with pytest.raises(InputError, match="name must be one of earth-moon, sun-earth"):
         systems.get_system("earth-venus")
 
 

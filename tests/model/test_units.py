@@ -115,7 +115,7 @@ def test_errors():
         units.state_to_units([1, 2, 3, 4], "earth-moon", "km")   # states need a unit system
     with pytest.raises(InputError, match=r"\(\.\.\., 4\) or \(\.\.\., 6\)"):
         units.state_to_units([1, 2, 3], "earth-moon", "km-s")
-    with pytest.raises(InputError, match="time must be finite"):
+    with pytest.raises(InputError, match="value must be finite"):
         units.to_units(float("nan"), "time", "earth-moon", "km-s")
 
 

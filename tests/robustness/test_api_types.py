@@ -5,9 +5,7 @@ meant or 2.5 where an integer is meant, raises :class:`InputError` whose message
 argument -- never a plain TypeError, AttributeError or numpy error, and never an answer.
 
 The valid arguments beside the wrong one are cheap (order 3, two members, one period), so a
-function that validated late would show here as slow work before its error.  Cases that still
-fail are marked ``xfail(strict=True)`` with the module that has to change: when it is mended
-the mark must go.
+function that validated late would show here as slow work before its error.
 """
 
 import functools
@@ -157,38 +155,12 @@ CASES = {
 #: Parameters that take a bool (True is valid there).
 FLAGS = {"correct", "stm", "to_quantity", "l4", "raise_on_failure"}
 
+#: (case, parameter) where any non-empty string is valid (a label of the caller's): the
+#: string tried there is the empty one.
+LABELS = {("follow_spatial_family", "family")}
+
 WRONG = {"a string": "abc", "a list of strings": ["a", "b"], "None": None, "a dict": {},
          "a complex": 1j, "a bool": True, "2.5": 2.5}
-
-#: (case, parameter) -> the module to mend: these still fail (see the reasons).
-KNOWN = {
-    ("build_model", "family"): "orbits/series/models.py: a list or dict -> TypeError "
-                               "'unhashable type' (family looked up in a dict)",
-    ("follow_axial_family", "side"): "orbits/continuation/axial.py: side=True accepted as 1",
-    ("follow_axial_family", "vertical_step"): "orbits/continuation/axial.py: the message "
-                                              "names 'step', not vertical_step",
-    ("follow_axial_family", "vertical_count"): "orbits/continuation/axial.py: the message "
-                                               "names 'count', not vertical_count",
-    ("follow_spatial_family", "family"): "orbits/continuation/follow.py: None, 1j, True "
-                                         "accepted as labels; a list or dict -> TypeError",
-    ("follow_spatial_family", "seed_state"): "orbits/continuation/follow.py: ValueError / "
-                                             "TypeError from float(); the message of a dict "
-                                             "names 'state'",
-    ("follow_spatial_family", "seed_period"): "orbits/continuation/follow.py: TypeError / "
-                                              "ValueError from float(); True names 'period'",
-    ("from_units", "value"): "orbits/model/units.py: the message names the quantity "
-                             "('length must be real numbers'), not value",
-    ("to_units", "value"): "orbits/model/units.py: the message names the quantity, not value",
-    ("from_units", "quantity"): "orbits/model/units.py: a list or dict -> TypeError "
-                                "'unhashable type'",
-    ("to_units", "quantity"): "orbits/model/units.py: a list or dict -> TypeError "
-                              "'unhashable type'",
-    ("to_units", "to_quantity"): "orbits/model/units.py: any truthy value accepted as True",
-    ("state_to_units", "to_quantity"): "orbits/model/units.py: any truthy value accepted",
-    ("get_system", "name"): "orbits/model/systems.py: the message names 'system', not name",
-    ("get_system", "l4"): "orbits/model/systems.py: any truthy value accepted as True",
-}
-
 
 @functools.lru_cache(maxsize=None)
 def _resolve(target):
@@ -219,9 +191,11 @@ def _valid(kwargs):
             for k, v in kwargs.items()}
 
 
-def _wrong_values(function, param, integers):
+def _wrong_values(function, param, integers, free_label=False):
     default = inspect.signature(function).parameters[param].default
     for label, value in WRONG.items():
+        if label == "a string" and free_label:
+            value = ""
         if label == "2.5" and param not in integers:
             continue
         if label == "a bool" and param in FLAGS:
@@ -234,9 +208,7 @@ def _wrong_values(function, param, integers):
 def _params():
     for case, (target, kwargs, integers) in CASES.items():
         for param in kwargs:
-            reason = KNOWN.get((case, param))
-            marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-            yield pytest.param(case, param, id=f"{case}-{param}", marks=marks)
+            yield pytest.param(case, param, id=f"{case}-{param}")
 
 
 @pytest.mark.parametrize("case, param", list(_params()))
@@ -244,7 +216,8 @@ def test_a_wrong_type_is_an_input_error_naming_the_parameter(case, param):
     target, kwargs, integers = CASES[case]
     function, valid = _resolve(target), _valid(kwargs)
     bad = []
-    for label, value in _wrong_values(function, param, frozenset(integers)):
+    for label, value in _wrong_values(function, param, frozenset(integers),
+                                      (case, param) in LABELS):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # a series verdict, say: not the point here
