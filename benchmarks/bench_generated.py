@@ -23,7 +23,7 @@ import time
 import numpy as np
 from numba import njit
 
-from orbits.core import series
+from reference import taylor_recurrences as series
 from orbits.core.generated import llvm as gl
 from orbits.core.generated.decomposition import decompose
 from orbits.core.taylor import order_for

@@ -5,9 +5,9 @@ error estimate (Hairer, Norsett & Wanner, *Solving ODEs I*, Sec. II.10), with th
 controller, initial-step selection and 7th-order dense output of
 ``scipy.integrate.solve_ivp(method="DOP853")``: same coefficients, SAFETY = 0.9, step factors in
 [0.2, 10], error exponent -1/8, RMS error norm scaled by ``atol + rtol * max(|y_old|, |y_new|)``
-over all components (STM included).  The field is the first argument ``rhs(y, mu, out)`` (see
-:mod:`orbits.core.fields`); ``npos`` (2 or 3) is the number of position components, used only by
-the ``min_radius`` guard.
+over all components (STM included).  The field is :func:`orbits.core.fields.field` with its
+arguments ``field_args`` (the generated kernel's address and data); ``npos`` (2 or 3) is the
+number of position components, used only by the ``min_radius`` guard.
 """
 
 import math
@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import JIT, distance2_min
+from .fields import JIT, distance2_min, field
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 
 # DOP853 coefficients (Hairer's DOP853 Fortran code; the same numbers as scipy's
@@ -154,7 +154,7 @@ _I1, _I12, _I13, _I16 = (np.int64(v) for v in (1, 12, 13, 16))
 
 
 @njit(**JIT)
-def _stages(rhs, K, y, h, mu, work, first, last):
+def _stages(K, y, h, field_args, work, first, last):
     """Stages ``first..last - 1``: ``K[s] = f(y + h sum_j A[s, j] K[j])`` over the nonzero
     ``A[s, j]`` (1..11 make the step, 13..15 the dense output)."""
     n = y.shape[0]
@@ -164,15 +164,15 @@ def _stages(rhs, K, y, h, mu, work, first, last):
             for m in range(_NNZ[s]):
                 acc += _COEF[s, m] * K[_IDX[s, m], i]
             work[i] = y[i] + h * acc
-        rhs(work, mu, K[s])
+        field(work, field_args, K[s])
 
 
 # ---------------------------------------------------------------------------------------------
 # The integrator kernel
 # ---------------------------------------------------------------------------------------------
 @njit(**JIT)
-def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples,
-           abort):
+def dop853(field_args, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out,
+           samples, abort):
     """Integrate from t = 0 to ``t_end`` (either sign); see the module docstring.
 
     Writes the last state reached into ``y_out`` and the states at ``times`` (sorted in the
@@ -209,7 +209,7 @@ def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y
         status = COLLISION
     elif length > 0.0:
         # -- initial step (Hairer, Norsett & Wanner II.4; scipy's select_initial_step) --
-        rhs(y, mu, K[0])
+        field(y, field_args, K[0])
         nfev += 1
         for i in range(n):
             scale[i] = atol + abs(y[i]) * rtol
@@ -222,7 +222,7 @@ def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y
         h0 = min(h0, length)
         for i in range(n):
             work[i] = y[i] + h0 * direction * K[0, i]
-        rhs(work, mu, K[1])
+        field(work, field_args, K[1])
         nfev += 1
         for i in range(n):
             work[i] = K[1, i] - K[0, i]
@@ -255,13 +255,13 @@ def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y
             h = t_new - t
             h_abs = abs(h)
 
-            _stages(rhs, K, y, h, mu, work, _I1, _I12)
+            _stages(K, y, h, field_args, work, _I1, _I12)
             for i in range(n):  # _B = _A[12, :12]: the nonzero weights are stage 12's
                 acc = _COEF[12, 0] * K[0, i]
                 for m in range(1, _NNZ[12]):
                     acc += _COEF[12, m] * K[_IDX[12, m], i]
                 y_new[i] = y[i] + h * acc
-            rhs(y_new, mu, K[12])
+            field(y_new, field_args, K[12])
             nfev += 12
 
             # combined 5th/3rd-order error estimate, RMS norm
@@ -304,7 +304,7 @@ def dop853(rhs, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y
 
         # -- dense output for the requested times in (t, t_new] (and t = 0 in the first step) --
         if isample < n_times and direction * (times[isample] - t_new) <= 0.0:
-            _stages(rhs, K, y, h, mu, work, _I13, _I16)
+            _stages(K, y, h, field_args, work, _I13, _I16)
             nfev += 3
             for i in range(n):
                 dy = y_new[i] - y[i]

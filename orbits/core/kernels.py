@@ -1,4 +1,4 @@
-"""Cached entry points: the steppers with the CR3BP field fixed, single run and batch.
+"""Cached entry points: the steppers with a generated field, single run and batch.
 
 ``taylor_run`` / ``dop853_run`` integrate one vector; ``taylor_batch`` / ``dop853_batch`` run
 independent single runs over the rows of a 2-D array, one after the other (no samples, no
@@ -7,19 +7,22 @@ events): :func:`orbits.integrate.propagate_batch` runs slices of a batch on thre
 over slices are as fast.)  Every entry point releases the GIL and takes ``abort``, a
 one-element int64 array read before every step: another thread sets it to stop the run
 (status INTERRUPTED; a batch gives that status to every row not finished), which is how
-:mod:`orbits.integrate.interrupt` makes Ctrl-C prompt.  The Taylor field works centred on L4
-(:mod:`orbits.core.series`); ``taylor_run`` shifts in and out around the stepper, every
-argument is barycentric, and it also writes ``y_move``, the final minus the initial vector
-formed in the centred coordinates (exact to well below ulp(X) when the closure is small).  The
-field is :func:`orbits.core.series.cr3bp` / :func:`orbits.core.fields.cr3bp`, chosen inside by
-the vector length (4 planar, 20 planar + STM, 6 spatial, 42 spatial + STM), so there are four
-compiled functions in all (compile time grows with every entry point: each one re-optimises
-everything it calls).  Calls pass ``np.int64(0)``, not the literal ``0``, to jitted
-functions: numba compiles a specialisation of the callee, and of all it calls, per literal
-value.  The deliberate literal is ``npos`` of the recurrences in
-:func:`orbits.core.series.cr3bp`: a run-time value there would compile faster but makes the
-Taylor steps slower (``python benchmarks/bench_compile.py`` and
-``python benchmarks/bench_integrate.py`` measure the two sides).
+:mod:`orbits.integrate.interrupt` makes Ctrl-C prompt.
+
+The field is not compiled here: it is LLVM code generated from the model's equations
+(:mod:`orbits.core.generated`), passed in as addresses at run time (so that these functions
+stay cacheable on disk; :mod:`orbits.core.fields`) with the model's parameter vector ``params`` and ``origin``, the
+double-double origin of the equations' coordinates (for the CR3BP, L4:
+:meth:`orbits.model.problem.CR3BP.taylor_origin`).  Taylor: ``kernels`` is int64 ``[address
+at order p_abs, p_abs, address at order p_rel, p_rel]``
+(:func:`orbits.core.generated.taylor_kernels.stepper_kernels`); ``taylor_run`` shifts in and
+out around the stepper, every argument is in the caller's (barycentric) coordinates, and it
+also writes ``y_move``, the final minus the initial vector formed in the centred coordinates
+(exact to well below ulp(X) when the closure is small).  DOP853: ``field`` is the address of
+the order-1 kernel, evaluated at the centred state.  ``mu`` is for the collision guard.
+
+Calls pass ``np.int64(0)``, not the literal ``0``, to jitted functions: numba compiles a
+specialisation of the callee, and of all it calls, per literal value.
 
 Batch outputs: ``stats[k] = (status, steps, rejected, evaluations)``, ``t_out[k]`` the time
 reached, ``err_out[k]`` the error estimate (Taylor; 0 for DOP853).
@@ -28,7 +31,7 @@ reached, ``err_out[k]`` the error estimate (Taylor; 0 for DOP853).
 import numpy as np
 from numba import njit
 
-from . import fields, series
+from . import fields
 from .dop853 import dop853
 from .fields import JIT
 from .taylor import taylor
@@ -40,22 +43,25 @@ _NOGIL = dict(JIT, nogil=True)
 
 @njit(**_NOGIL)
 def taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y_move,
-               samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, abort):
+               samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, kernels, params, origin,
+               abort):
     n = y0.shape[0]
-    return taylor(series.cr3bp, series.N_AUX, fields.positions(n), series.origin(mu, n), y0,
-                  t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y_move, samples,
-                  ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, abort)
+    return taylor((kernels, params), fields.positions(n), origin, y0, t_end, mu, rtol, atol,
+                  times, max_steps, min_radius, y_out, y_move, samples, ev_comp, ev_value,
+                  ev_dir, ev_max, ev_t, ev_y, abort)
 
 
 @njit(**_NOGIL)
-def dop853_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples, abort):
-    return dop853(fields.cr3bp, fields.positions(y0.shape[0]), y0, t_end, mu, rtol, atol, times,
-                  max_steps, min_radius, y_out, samples, abort)
+def dop853_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, samples, field,
+               params, origin, abort):
+    n = y0.shape[0]
+    return dop853((field, params, np.empty((n, 2)), origin), fields.positions(n), y0, t_end,
+                  mu, rtol, atol, times, max_steps, min_radius, y_out, samples, abort)
 
 
 @njit(**_NOGIL)
 def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
-                 err_out, abort):
+                 err_out, kernels, params, origin, abort):
     n = y0s.shape[1]
     no_times = np.empty(0)
     no_samples = np.empty((0, n))
@@ -64,7 +70,8 @@ def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, sta
     for k in range(y0s.shape[0]):
         status, t, steps, err, _, _, _ = taylor_run(
             y0s[k], t_ends[k], mu, rtol, atol, no_times, max_steps, min_radius, y_outs[k],
-            y_move, no_samples, zero, 0.0, zero, zero, no_times, no_samples, abort)
+            y_move, no_samples, zero, 0.0, zero, zero, no_times, no_samples, kernels, params,
+            origin, abort)
         stats[k, 0] = status
         stats[k, 1] = steps
         stats[k, 2] = 0
@@ -75,13 +82,13 @@ def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, sta
 
 @njit(**_NOGIL)
 def dop853_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
-                 err_out, abort):
+                 err_out, field, params, origin, abort):
     no_times = np.empty(0)
     no_samples = np.empty((0, y0s.shape[1]))
     for k in range(y0s.shape[0]):
         status, t, steps, rejected, nfev, _ = dop853_run(
             y0s[k], t_ends[k], mu, rtol, atol, no_times, max_steps, min_radius, y_outs[k],
-            no_samples, abort)
+            no_samples, field, params, origin, abort)
         stats[k, 0] = status
         stats[k, 1] = steps
         stats[k, 2] = rejected

@@ -3,8 +3,8 @@
 Method
 ------
 At each step the Taylor coefficients ``X[:, k] = x^(k)(t) / k!`` of the solution through the
-current state are computed to order ``p`` by automatic differentiation (``series(X, W, p, mu)``,
-see :mod:`orbits.core.series`).  Order and step follow Jorba & Zou (Experiment. Math. 14,
+current state are computed to order ``p`` by automatic differentiation (the kernel generated
+from the model's equations, :func:`orbits.core.fields.coefficients`; :mod:`orbits.core.generated`).  Order and step follow Jorba & Zou (Experiment. Math. 14,
 2005, Sec. 3.2), with heyoka's safety factor:
 
 * ``eps = atol`` if ``rtol * |x|_inf <= atol`` (absolute mode, scale 1), else ``eps = rtol``
@@ -24,7 +24,7 @@ Coordinates: the field works in coordinates centred on ``origin`` (a double-doub
 stepper subtracts from the initial state and the event plane, and adds back to every output
 (samples, crossings, final state) with one rounding; the collision guard uses the caller's
 coordinates.  Centred on L4, the state near L4 is held to ulp(|d|), not ulp(0.5), and the
-field's rounding is relative to |d| (:mod:`orbits.core.series`).
+field's rounding is relative to |d| (:mod:`orbits.model.equations`).
 
 Dense output and events
 -----------------------
@@ -56,7 +56,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import JIT, distance2_min
+from .fields import JIT, coefficients, distance2_min
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 
 _EPS = 2.220446049250313e-16
@@ -178,13 +178,14 @@ def _shift_out(hi, lo, origin, i):
 
 
 @njit(inline="always", **JIT)
-def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_steps,
+def taylor(field_args, npos, origin, y0, t_end, mu, rtol, atol, times, max_steps,
            min_radius, y_out, y_move, samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y,
            abort):
     """Integrate from t = 0 to ``t_end`` (either sign); see the module docstring.
 
-    ``series`` works in coordinates centred on ``origin`` (a double-double, shape (2, n), see
-    :func:`orbits.core.series.origin`); every input and output here is in the caller's
+    The field (``field_args``, :func:`orbits.core.fields.coefficients`) works in coordinates
+    centred on ``origin`` (a double-double, shape (2, n), see
+    :meth:`orbits.model.problem.CR3BP.taylor_origin`); every input and output here is in the caller's
     coordinates, ``origin + centred``.  Writes the last state reached into ``y_out``, its
     difference from ``y0`` (formed in the centred coordinates, before rounding to the
     caller's) into ``y_move``, the states at ``times`` (sorted in the direction of
@@ -198,10 +199,6 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
     p_max = order_for(min(rtol, atol))
     # np.empty and loops only (np.zeros and .copy() would each compile an overload of their own)
     X = np.empty((n, p_max + 1))
-    W = np.empty((n_aux, p_max + 1))
-    for i in range(n_aux):
-        for j in range(p_max + 1):
-            W[i, j] = 0.0
     vectors = np.empty((5, n))
     y = vectors[0]  # centred state: y + comp (compensated sum)
     comp = vectors[1]
@@ -258,7 +255,7 @@ def taylor(series, n_aux, npos, origin, y0, t_end, mu, rtol, atol, times, max_st
         order_used = max(order_used, p)
         for i in range(n):
             X[i, 0] = y[i]
-        series(X, W, p, mu)
+        coefficients(X, p, field_args)
         h_abs, rho, n2 = _step_size(X, n, p, scale, factor)
         if not math.isfinite(n2):
             status = NON_FINITE

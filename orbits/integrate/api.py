@@ -1,14 +1,17 @@
 """The propagation functions: validated calls of the numba kernels of :mod:`orbits.core`."""
 
+import functools
 import os
-import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from numba.core import event as _numba_event
 
 from ..core import kernels
+from ..core.generated import taylor_kernels
+from ..core.generated.llvm import announce_compile
 from ..core.status import INTERRUPTED
+from ..model.problem import CR3BP
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from .limits import (COMPONENTS, DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS, DEFAULT_RTOL,
@@ -19,25 +22,42 @@ from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
                          _check_limits, _check_method, _check_mu, _check_times,
                          _check_tolerances, _failure, _state_array, _with_identity)
 
-class _CompileNotice(_numba_event.Listener):
-    """One line on stderr when a kernel of :mod:`orbits.core` really compiles (numba raises
-    the ``numba:compile`` event only after a cache miss)."""
 
-    said = False
+class _CompileNotice(_numba_event.Listener):
+    """The one line on stderr (:func:`orbits.core.generated.llvm.announce_compile`) when a
+    kernel of :mod:`orbits.core` really compiles (numba raises the ``numba:compile`` event
+    only after a cache miss; the generated kernels say it themselves)."""
 
     def on_start(self, event):
         disp = event.data.get("dispatcher") if isinstance(event.data, dict) else None
         module = getattr(getattr(disp, "py_func", None), "__module__", "")
-        if not self.said and module.startswith("orbits.core"):
-            type(self).said = True
-            print("orbits: compiling the numba integrator kernels (first use; cached on disk "
-                  "afterwards)", file=sys.stderr, flush=True)
+        if module.startswith("orbits.core"):
+            announce_compile()
 
     def on_end(self, event):
         pass
 
 
 _numba_event.register("numba:compile", _CompileNotice())
+
+
+@functools.lru_cache(maxsize=64)
+def _model(mu, width):
+    """The CR3BP of vectors of ``width`` (4, 6, or with the STM 20, 42), its parameter vector
+    and the origin of its integration coordinates (L4)."""
+    stm = width in (20, 42)
+    model = CR3BP(mu, 2 if width in (4, 20) else 3)
+    return model, stm, taylor_kernels.parameter_vector(model), model.taylor_origin(stm)
+
+
+def _field_arguments(mu, width, method, rtol, atol):
+    """The generated field for the kernels of :mod:`orbits.core.kernels`: ``(kernels, params,
+    origin)`` for the Taylor method (the two orders of the tolerance pair), ``(address,
+    params, origin)`` of the order-1 kernel for DOP853; compiled on first use."""
+    model, stm, params, origin = _model(mu, width)
+    if method == "taylor":
+        return taylor_kernels.stepper_kernels(model, stm, rtol, atol), params, origin
+    return taylor_kernels.field_kernel(model, stm), params, origin
 
 
 def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, method, stm):
@@ -56,14 +76,16 @@ def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, 
     y_out = np.empty(width)
     y_move = np.empty(width) if method == "taylor" else None
     abort = _flag()
+    field = _field_arguments(mu, width, method, rtol, atol)
     while True:
         if method == "taylor":
             status, t, steps, err, _, _, order = kernels.taylor_run(
                 y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, y_move, samples,
-                0, 0.0, 0, 0, _NO_TIMES, _NO_ROWS[width], abort)
+                0, 0.0, 0, 0, _NO_TIMES, _NO_ROWS[width], *field, abort)
         else:
             status, t, steps, rejected, nfev, _ = kernels.dop853_run(
-                y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, samples, abort)
+                y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, samples, *field,
+                abort)
         if status != INTERRUPTED:
             break
         handle_pending()  # KeyboardInterrupt, say, raised here
@@ -155,13 +177,13 @@ def _usable_cores():
         return os.cpu_count() or 1
 
 
-def _run_slices(kernel, workers, arrays, scalars):
+def _run_slices(kernel, workers, arrays, scalars, field):
     """``kernel`` (a batch kernel, GIL released) on the rows of ``arrays``, in ``workers``
     contiguous slices at once, one thread each.  A stopping signal (Ctrl-C) stops every slice
     within a step (:mod:`.interrupt`): its exception is raised once all have returned, and
     the rows a signal whose handler returned cut short are run again."""
     with _batch_flag() as abort:
-        _slices(kernel, workers, arrays, scalars, abort)
+        _slices(kernel, workers, arrays, scalars, abort, field)
         stats = arrays[3]
         while True:
             cut = np.flatnonzero(stats[:, 0] == INTERRUPTED)
@@ -170,18 +192,18 @@ def _run_slices(kernel, workers, arrays, scalars):
             handle_pending()
             abort[0] = 0
             again = tuple(a[cut] for a in arrays)
-            _slices(kernel, min(workers, cut.size), again, scalars, abort)
+            _slices(kernel, min(workers, cut.size), again, scalars, abort, field)
             for a, b in zip(arrays[2:], again[2:]):  # the outputs
                 a[cut] = b
 
 
-def _slices(kernel, workers, arrays, scalars, abort):
+def _slices(kernel, workers, arrays, scalars, abort, field):
     n_rows = arrays[0].shape[0]
     ends = [n_rows * i // workers for i in range(workers + 1)]
 
     def run(a, b):
         y0s, t_ends, y_outs, stats, t_out, err = (x[a:b] for x in arrays)
-        kernel(y0s, t_ends, *scalars, y_outs, stats, t_out, err, abort)
+        kernel(y0s, t_ends, *scalars, y_outs, stats, t_out, err, *field, abort)
 
     if workers == 1:
         run(0, n_rows)
@@ -262,7 +284,8 @@ def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAUL
         kernel = kernels.taylor_batch if method == "taylor" else kernels.dop853_batch
         _run_slices(kernel, min(workers, n_rows),
                     (y0s, np.ascontiguousarray(t_ends), y_outs, stats, t_out, err),
-                    (mu, rtol, atol, max_steps, min_radius))
+                    (mu, rtol, atol, max_steps, min_radius),
+                    _field_arguments(mu, width, method, rtol, atol))
     result = BatchPropagation(
         y_outs[:, :n].copy(), t_out, stats[:, 1].copy(), stats[:, 2].copy(), stats[:, 3].copy(),
         stats[:, 0].copy(), y_outs[:, n:].reshape(n_rows, n, n).copy() if stm else None,
@@ -352,7 +375,8 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
     while True:
         status, t, steps, err, _, found, order = kernels.taylor_run(
             y0, t_max, mu, rtol, atol, _NO_TIMES, max_steps, min_radius, y_out, np.empty(width),
-            _NO_ROWS[width], comp, value, int(direction), count, ev_t, ev_y, abort)
+            _NO_ROWS[width], comp, value, int(direction), count, ev_t, ev_y,
+            *_field_arguments(mu, width, "taylor", rtol, atol), abort)
         if status != INTERRUPTED:
             break
         handle_pending()

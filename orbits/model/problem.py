@@ -7,7 +7,8 @@ spatial one, so every formula below is written once for positions of any length,
 ``|r|^2`` summed over the components present.
 
 What the correctors, continuations and series checks take from a model: its state size, the
-vector field ``f(state)`` (autonomous: the independent variable t does not appear), the first
+vector field ``f(state)`` (and, for the compiled integrators, the same equations as data:
+``taylor_equations``) (autonomous: the independent variable t does not appear), the first
 integral (the Jacobi constant) with its gradient and a cancellation-free excess over its value
 at the equilibrium, the equilibrium L4, and the symmetries (name -> matrix on states, and
 whether they reverse time).
@@ -30,6 +31,8 @@ _SPATIAL_SYMMETRIES = {
     "xz-plane": (np.diag([1.0, -1.0, 1.0, -1.0, 1.0, -1.0]), True),
     "x-axis": (np.diag([1.0, -1.0, -1.0, -1.0, 1.0, 1.0]), True),
 }
+#: sqrt(3) / 2 as a double-double (hi + lo, |lo| < ulp(hi) / 2): the y of L4.
+_S3_HI, _S3_LO = 0.8660254037844386, 5.0175421109034514e-17
 #: In the plane only the xz-plane reflection remains (as the x-axis reflection y -> -y).
 _PLANAR_SYMMETRIES = {"xz-plane": (np.diag([1.0, -1.0, -1.0, 1.0]), True)}
 
@@ -84,6 +87,29 @@ class CR3BP:
         """name -> :class:`Symmetry` of this dimension."""
         table = _SPATIAL_SYMMETRIES if self.dimension == 3 else _PLANAR_SYMMETRIES
         return {name: Symmetry(name, m, rev) for name, (m, rev) in table.items()}
+
+    def taylor_equations(self, stm=False):
+        """The equations of motion as data (:mod:`orbits.model.expressions`), in the coordinates
+        the integrators work in: centred on L4 (:mod:`orbits.model.equations`); with ``stm``
+        the variational equations follow (the STM row-major).  Parameter: ``mass_ratio``."""
+        from .equations import cr3bp_centred
+
+        return cr3bp_centred(self.dimension == 3, stm)
+
+    def taylor_origin(self, stm=False):
+        """The origin of the coordinates of :meth:`taylor_equations`, L4, as a double-double:
+        row 0 the high parts, row 1 the low parts, shape (2, size) or with ``stm`` (2, size +
+        size^2) (zeros past the position: velocities and the STM are not shifted).  The
+        integrators shift in and out with it, so that the state near L4 is held to ulp(|X -
+        X_L4|), not ulp(1/2)."""
+        n = self.size + (self.size ** 2 if stm else 0)
+        out = np.zeros((2, n))
+        mu = self.mass_ratio
+        hi = 0.5 - mu
+        b = hi - 0.5
+        out[:, 0] = hi, (0.5 - (hi - b)) + (-mu - b)  # TwoSum(1/2, -mu): hi + lo = 1/2 - mu
+        out[:, 1] = _S3_HI, _S3_LO
+        return out
 
     def potential_gradient(self, position):
         """grad Omega at positions ``(..., d)``; Omega = (x^2 + y^2)/2 + (1-mu)/r1 + mu/r2."""

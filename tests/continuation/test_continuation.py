@@ -145,9 +145,10 @@ def test_long_family_earth_moon_stops_at_resonance():
     assert fam.max_distances[-1] > 0.6
     for m in fam.members[::4] + (fam.members[-1],):
         assert relative_closure(m.state, m.period, EARTH_MOON) < 1e-9
-    # between members the pair never left the unit circle or crossed a q <= 4 value
+    # between members the pair never left the unit circle or crossed a q <= 4 value; the last
+    # member is the located crossing, on the critical value nu = 0 itself (its sign rounding)
     nu = fam.column("in_plane_index")
-    assert np.all((nu > 0.0) & (nu < 1.0))
+    assert np.all((nu[:-1] > 0.0) & (nu[:-1] < 1.0)) and abs(nu[-1]) < 1e-9
 
 
 def test_count_and_jacobi_change_limits():

@@ -1,4 +1,5 @@
-"""The L4-centred, cancellation-free Taylor field of orbits.core.series, against independent
+"""The L4-centred, cancellation-free Taylor field (generated from the model's equations,
+orbits.model.equations, by orbits.core.generated), against independent
 references: the barycentric CR3BP field and its solution in mpmath at 40 / 30 digits (hand
 written here), and (optional) heyoka's Taylor integrator in quadruple precision.
 
@@ -15,7 +16,10 @@ import pytest
 from reference import cr3bp as reference
 import orbits
 from orbits.model import cr3bp, systems
-from orbits.core import series
+from orbits.core.generated import taylor_kernels
+from orbits.core.generated.llvm import build
+from orbits.model.expressions import powm1_value
+from orbits.model.problem import CR3BP
 from orbits.integrate import propagate, propagate_to_event
 
 SUN_EARTH = systems.get_system("sun-earth").mass_ratio
@@ -44,15 +48,17 @@ def _centred(state, mu):
 
 
 def _series_first_coefficients(centred, mu, order=3):
-    """X[:, :order + 1] of the centred series at the centred state."""
+    """X[:, :order + 1] of the centred series at the centred state (the generated kernel)."""
+    model = CR3BP(mu, len(centred) // 2)
+    kernel = build(taylor_kernels.decomposition(model, False), order)
     X = np.zeros((len(centred), order + 1))
     X[:, 0] = centred
-    series.cr3bp(X, np.zeros((series.N_AUX, order + 1)), order, mu)
+    kernel(X, taylor_kernels.parameter_vector(model))
     return X
 
 
 def test_origin_is_l4_as_a_double_double():
-    o = series.origin(SUN_EARTH, 4)
+    o = CR3BP(SUN_EARTH, 2).taylor_origin()
     with mp.workdps(40):
         x = mp.mpf(o[0, 0]) + mp.mpf(o[1, 0]) - (mp.mpf(0.5) - mp.mpf(SUN_EARTH))
         y = mp.mpf(o[0, 1]) + mp.mpf(o[1, 1]) - mp.sqrt(3) / 2
@@ -66,7 +72,7 @@ def test_inverse_cube_is_cancellation_free(s):
     with mp.workdps(40):
         u = 1 + mp.mpf(s)
         ref = u ** mp.mpf(-1.5) - 1
-        _, value = series._inverse_cube(s, float(u))
+        value = float(powm1_value(np.array(s), np.array(float(u)), -1.5))
         # a few ulp of the result itself, including r^-3 - 1 ~ -1.5 s at tiny s
         assert abs(mp.mpf(value) - ref) <= 4 * np.finfo(float).eps * abs(ref)
 

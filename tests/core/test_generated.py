@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from orbits.core import series
+from reference import taylor_recurrences as series
 from orbits.core.generated import cache
 from orbits.core.generated import llvm as gl
 from orbits.core.generated.decomposition import (
@@ -327,10 +327,11 @@ def test_object_code_cache_hit_loads_without_compiling():
     dec = decompose(cr3bp_centred(False))
     p = 7
     gl.forget()
+    gl._NOTICE.clear()  # as in a new process
     out = io.StringIO()
     first = gl.build(dec, p, 1, stream=out)
-    assert first.compiled and out.getvalue().count("\n") == 1
-    assert "compiled a Taylor kernel (n=4, order 7, 1 lane)" in out.getvalue()
+    assert first.compiled and out.getvalue() == ("orbits: compiling the integrator kernels "
+                                                 "(first use; cached on disk afterwards)\n")
     files = os.listdir(cache.directory())
     assert gl.cache_key(dec, p, 1) + ".o" in files
     assert cache.directory().startswith(os.environ["NUMBA_CACHE_DIR"])

@@ -47,7 +47,7 @@ def _signalled_once(monkeypatch, name, cut=1):
         while wait and not args[-1][0] and time.monotonic() < end:  # the kernel's own flag
             time.sleep(0.001)
         out = real(*args)
-        statuses.append(out[0] if out is not None else args[-4][:, 0].copy())
+        statuses.append(out[0] if out is not None else args[8][:, 0].copy())  # stats
         return out
 
     monkeypatch.setattr(kernels, name, wrapper)

@@ -1,4 +1,6 @@
-"""Taylor coefficients of CR3BP solutions by automatic differentiation, in L4-centred coordinates.
+"""Hand-written Taylor recurrences of the CR3BP in L4-centred coordinates: the reference that
+the kernels generated from the model's equations (:mod:`orbits.core.generated`) are tested
+against, derived and written by hand, kept once in the tests.
 
 The field is ``cr3bp(X, W, p, mu)``: given the state in column 0 of ``X`` (rows = components,
 columns = normalised Taylor coefficients ``x_k = x^(k)(t) / k!``) it fills columns 1..p with the
@@ -56,7 +58,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import JIT
+# numba options: cached, IEEE arithmetic, numpy's error model (inf, not an exception)
+JIT = dict(cache=True, fastmath=False, error_model="numpy")
 
 # fused multiply-add allowed (one rounding instead of two; no reassociation, NaN and inf kept)
 _SERIES_JIT = dict(JIT, fastmath={"contract"})

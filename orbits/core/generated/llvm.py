@@ -49,6 +49,7 @@ from .decomposition import program
 
 _LOCK = threading.Lock()
 _STATE = {}
+_NOTICE = {}  # what this process has said on stderr
 
 
 def _host():
@@ -639,19 +640,28 @@ def build(dec, p, width=1, columns=None, looped=False, stream=None):
     obj = cache.load(key)
     compiled = obj is None
     if compiled:
+        announce_compile(stream)
         obj = compile_object(dec, p, width, name, columns, looped)
         where = cache.store(key, obj)
-        seconds = time.perf_counter() - t0
-        (stream or sys.stderr).write(
-            f"l4orbits: compiled a Taylor kernel (n={dec.n}, order {p}, {width} lane"
-            f"{'s' if width > 1 else ''}) in {seconds:.2f} s"
-            f"{'' if where else ' (not cached: no writable cache directory)'}\n")
+        if not where and not _NOTICE.get("unwritable"):
+            _NOTICE["unwritable"] = True
+            (stream or sys.stderr).write("orbits: compiling the integrator kernels: no "
+                                         "writable cache directory, they are not kept\n")
     address = _load(obj, name)
     seconds = time.perf_counter() - t0
     kernel = Kernel(address, dec.n, p, width, len(dec.params), name, compiled, seconds,
                     _CFUNC(address))
     _LOADED[key] = kernel
     return kernel
+
+
+def announce_compile(stream=None):
+    """Say once per process, on stderr, that the integrator kernels are being compiled (by
+    numba or here): the first use of a fresh install waits for it."""
+    if not _NOTICE.get("announced"):
+        _NOTICE["announced"] = True
+        print("orbits: compiling the integrator kernels (first use; cached on disk afterwards)",
+              file=stream or sys.stderr, flush=True)
 
 
 def forget():
