@@ -20,6 +20,9 @@ STATE = (("--state", 6),)  # up to six numbers: a planar or a spatial state
 COMMANDS = {
     "l4": toolkit.Command("orbits.cli.l4", "L4 periodic orbit from the polynomial-relation "
                                            "series (the main job)"),
+    "torus": toolkit.Command("orbits.cli.torus", "quasi-periodic torus about L4 from the "
+                             "multi-mode series, verified by integration and NAFF",
+                             STATE + (("--amplitudes", 3), ("--angles", 3))),
     "propagate": toolkit.Command("orbits.cli.propagate", "propagate a synodic state", STATE),
     "correct": toolkit.Command("orbits.cli.correct", "correct a guess into a periodic orbit "
                                                      "(differential correction)", STATE),

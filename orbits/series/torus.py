@@ -20,9 +20,15 @@ Each torus carries an error figure of its own, :attr:`TorusState.defect`: the eq
 defect of the series torus in the full CR3BP equations over a grid of angles, times the
 longest of its periods, relative to the torus' size (the figure of the periodic series,
 :meth:`orbits.series.models.SeriesModel.defect`, with the torus' grid in place of the orbit's
-samples).  It is judged by the same thresholds, warning above 1e-4 and refusing above 1; it
-has not been calibrated against integrated tori (the periodic series' calibration is in
-:data:`orbits.series.verdict.DEFECT_WARNING`).
+samples).  It is judged by the same thresholds, warning above 1e-4 and refusing above 1.
+Calibrated against the integrated invariance error over one longest period
+(:func:`orbits.series.torus_verdict.invariance_error`; ``python benchmarks/bench_torus.py
+--calibrate``: Earth-Moon and Sun-Jupiter, the four master sets of two and three modes,
+orders 3-15, amplitudes 0.005-0.35, 256 cases): where the invariance error is resolved
+(> 1e-11) it is 0.06 to 2.4 times the defect (median 0.27) for the tori predicted below
+1e-4, all of which were invariant to better than 1e-4; between 1e-4 and 1 the ratio reaches 9
+(Earth-Moon long and short modes at eps = 0.2, near their 1:3 commensurability), so a torus
+predicted poor may be useless: :func:`orbits.series.torus_verdict.verify_torus` measures it.
 """
 
 from dataclasses import dataclass
@@ -238,6 +244,21 @@ class TorusModel(Result):
             size = np.sqrt(np.mean(np.sum(principal ** 2, axis=-1)))
             value = float(2.0 * math.pi / np.min(w) * miss / size)
         return value if math.isfinite(value) else math.inf
+
+    def verify(self, amplitudes, **options):
+        """The a-posteriori verdict on the torus of ``amplitudes``: integrated invariance
+        error and NAFF frequencies (:func:`orbits.series.torus_verdict.verify_torus`, whose
+        keywords ``options`` takes)."""
+        from .torus_verdict import verify_torus
+
+        return verify_torus(self, amplitudes, **options)
+
+    def fit(self, state, **options):
+        """The torus through a synodic state, by Newton on the series
+        (:func:`orbits.series.torus_verdict.fit_torus`, whose keywords ``options`` takes)."""
+        from .torus_verdict import fit_torus
+
+        return fit_torus(self, state, **options)
 
     def torus(self, amplitudes, angles=None):
         """The torus of amplitudes eps at angles theta.

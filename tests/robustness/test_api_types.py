@@ -41,6 +41,11 @@ CASES = {
     "build_torus_model": ("orbits:build_torus_model", dict(mass_ratio=MU,
                                                            modes=("long", "short"), order=3),
                           {"order"}),
+    "verify_torus": ("orbits:verify_torus", dict(model="torus", amplitudes=[0.005, 0.002],
+                                                 time=5.0, grid=3, periods=20.0, **TOLS),
+                     {"grid"}),
+    "fit_torus": ("orbits:fit_torus", dict(model="torus", state=S4, check=False, periods=20.0,
+                                           **TOLS), ()),
     "closest_approach": ("orbits:closest_approach", dict(
         states=np.array([S4, S4]), mass_ratio=MU, system="earth-moon", times=[0.0, 1.0]), ()),
     "closure_error": ("orbits:closure_error", dict(state=S4, period=T_LONG, mass_ratio=MU,
@@ -153,7 +158,7 @@ CASES = {
 }
 
 #: Parameters that take a bool (True is valid there).
-FLAGS = {"correct", "stm", "to_quantity", "l4", "raise_on_failure"}
+FLAGS = {"correct", "stm", "to_quantity", "l4", "raise_on_failure", "check"}
 
 #: (case, parameter) where any non-empty string is valid (a label of the caller's): the
 #: string tried there is the empty one.
@@ -183,11 +188,18 @@ def _corrected():
     return orbits.correct_orbit(S4, T_LONG, MU)
 
 
+@functools.lru_cache(maxsize=None)
+def _torus():
+    import orbits
+
+    return orbits.build_torus_model(MU, ("long", "short"), 3)
+
+
 def _valid(kwargs):
     from linear_modes import sandwich
 
-    stand_ins = {"corrected": _corrected, "default": sandwich.SandwichBeam}
-    return {k: stand_ins[v]() if isinstance(v, str) and k in ("orbit", "beam") else v
+    stand_ins = {"corrected": _corrected, "default": sandwich.SandwichBeam, "torus": _torus}
+    return {k: stand_ins[v]() if isinstance(v, str) and k in ("orbit", "beam", "model") else v
             for k, v in kwargs.items()}
 
 

@@ -123,6 +123,13 @@ ORBITS = {
             "--master": choice(("tangential", "radial")), "--correct": FLAG,
             "--samples": one(ints_text(2, 200))},
            {"--csv": BAD_FILES}),  # --csv optional here (see OPTIONAL_LAST)
+    "torus": ({**COMMON, "--units": choice(UNITS, BAD_UNITS), **TOLERANCES,
+               "--modes": choice(("long,short", "long", "long,short,vertical"), ("long,long", "")),
+               "--amplitudes": one(st.lists(floats_text(0.0, 0.3), min_size=1,
+                                            max_size=3).map(",".join)),
+               "--state": STATE, "--order": one(ints_text(1, 9)), "--grid": one(ints_text(1, 6)),
+               "--periods": one(floats_text(0.0, 40.0))},
+              {"--plot": BAD_FIGURES, "--csv": BAD_FILES}),
     "propagate": ({**COMMON, **FRAME, **TOLERANCES, "--state": STATE,
                    "--time": one(floats_text(-10.0, 10.0, HOSTILE_TIMES)), "--samples": one(ints_text(2, 200)),
                    "--stm": FLAG, "--max-steps": one(ints_text(1, 2000)),
@@ -214,7 +221,7 @@ FORMER_LIBRARY_BUGS = {
                        "--d22 0.001 --d11 1e-300",
 }
 #: Options most examples should carry, so that the run gets past argparse often.
-REQUIRED = {"propagate": ("--state", "--time"),
+REQUIRED = {"propagate": ("--state", "--time"), "torus": ("--amplitudes", "--periods", "--grid"),
             "correct": ("--state", "--period", "--max-iterations"),
             "family": ("--family",), "convergence": ("--family", "--orders", "--amplitudes"),
             "two-dof": ("--m1", "--m2", "--k1", "--k2"),
