@@ -40,7 +40,7 @@ from orbits.model import cr3bp, systems
 from orbits.core import kernels
 from orbits.integrate import propagate, propagate_batch, propagate_stm
 from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS
-from orbits.integrate.api import _usable_cores
+from orbits.integrate.api import _field_arguments, _usable_cores
 
 # the hand-written CR3BP kept once in the tests (tests/reference)
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
@@ -91,12 +91,15 @@ def kernel_call(state, period, tol, kern=kernels):
     n = y0.shape[0]
     y_out, y_move = np.empty(n), np.empty(n)
     no_times, no_rows = np.empty(0), np.empty((0, n))
-    # the abort flag (orbits.integrate.interrupt), for a kernel that takes one
-    abort = (np.zeros(1, dtype=np.int64),) if kern.taylor_run.py_func.__code__.co_argcount > 17 \
-        else ()
+    # what a kernel of this revision takes beyond the 17 arguments of the first: the generated
+    # field (kernels, parameters, origin) and the abort flag (orbits.integrate.interrupt)
+    count = kern.taylor_run.py_func.__code__.co_argcount
+    extra = (np.zeros(1, dtype=np.int64),) if count > 17 else ()
+    if count > 18:
+        extra = (*_field_arguments(MU, n, "taylor", tol, tol), *extra)
     return lambda: kern.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
                                    DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, 0, 0.0, 0, 0,
-                                   no_times, no_rows, *abort)
+                                   no_times, no_rows, *extra)
 
 
 def hy_system(mu):

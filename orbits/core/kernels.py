@@ -1,8 +1,8 @@
 """Cached entry points: the steppers with a generated field, single run and batch.
 
-``taylor_run`` / ``dop853_run`` integrate one vector; ``taylor_batch`` / ``dop853_batch`` run
-independent single runs over the rows of a 2-D array, one after the other (no samples, no
-events): :func:`orbits.integrate.propagate_batch` runs slices of a batch on threads.  (Not
+``taylor_run`` / ``dop853_run`` integrate one vector; ``taylor_batch`` integrates the rows of a
+2-D array on SIMD lanes, a group of rows at a time (:mod:`orbits.core.lanes`), and
+``dop853_batch`` runs single runs over the rows one after the other (no samples, no events): :func:`orbits.integrate.propagate_batch` runs slices of a batch on threads.  (Not
 ``prange``: its parfor lowering adds much compile time to the two batch kernels, and threads
 over slices are as fast.)  Every entry point releases the GIL and takes ``abort``, a
 one-element int64 array read before every step: another thread sets it to stop the run
@@ -34,6 +34,7 @@ from numba import njit
 from . import fields
 from .dop853 import dop853
 from .fields import JIT
+from .lanes import taylor_lanes
 from .taylor import taylor
 
 # every entry point releases the GIL: the batch runs slices on threads, and a single run in
@@ -62,22 +63,8 @@ def dop853_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, s
 @njit(**_NOGIL)
 def taylor_batch(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
                  err_out, kernels, params, origin, abort):
-    n = y0s.shape[1]
-    no_times = np.empty(0)
-    no_samples = np.empty((0, n))
-    y_move = np.empty(n)
-    zero = np.int64(0)  # not the literal 0: taylor_run is then the single run's compile
-    for k in range(y0s.shape[0]):
-        status, t, steps, err, _, _, _ = taylor_run(
-            y0s[k], t_ends[k], mu, rtol, atol, no_times, max_steps, min_radius, y_outs[k],
-            y_move, no_samples, zero, 0.0, zero, zero, no_times, no_samples, kernels, params,
-            origin, abort)
-        stats[k, 0] = status
-        stats[k, 1] = steps
-        stats[k, 2] = 0
-        stats[k, 3] = steps
-        t_out[k] = t
-        err_out[k] = err
+    taylor_lanes(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
+                 err_out, kernels, params, origin, abort)
 
 
 @njit(**_NOGIL)

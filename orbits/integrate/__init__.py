@@ -44,8 +44,10 @@ detect impacts), ``NON_FINITE`` (overflow or NaN; the reached state is the last 
 Ctrl-C, SIGTERM and SIGHUP stop a compiled run within a step (status ``INTERRUPTED``, never
 returned: the signal's exception is raised, see :mod:`.interrupt`).
 
-The first call of a process that has to compile the numba kernels (no valid on-disk cache)
-says so in one line on stderr.
+The field is compiled from the model's equations (:mod:`orbits.core.generated`); a batch runs
+on SIMD lanes, :data:`LANES` states per evaluation (:mod:`orbits.core.lanes`).  The first call
+of a process that has to compile kernels (no valid on-disk cache) says so in one line on
+stderr.
 
 Modules
 -------
@@ -63,8 +65,8 @@ Modules
 from ..plumbing.lazy import lazy_exports
 
 _EXPORTS = {
-    **dict.fromkeys(("propagate", "propagate_stm", "propagate_batch", "propagate_to_event"),
-                    "api"),
+    **dict.fromkeys(("propagate", "propagate_stm", "propagate_batch", "propagate_to_event",
+                     "LANES"), "api"),
     **dict.fromkeys(("Propagation", "BatchPropagation", "Crossings"), "results"),
     **dict.fromkeys(("STATUS_MESSAGES", "SUCCESS", "MAX_STEPS", "STEP_UNDERFLOW", "COLLISION",
                      "NON_FINITE", "INTERRUPTED", "DEFAULT_RTOL", "DEFAULT_ATOL",

@@ -9,7 +9,7 @@ from numba.core import event as _numba_event
 
 from ..core import kernels
 from ..core.generated import taylor_kernels
-from ..core.generated.llvm import announce_compile
+from ..core.generated.llvm import announce_compile, simd_width
 from ..core.status import INTERRUPTED
 from ..model.problem import CR3BP
 from ..plumbing import checks
@@ -21,6 +21,10 @@ from .results import BatchPropagation, Crossings, _propagation
 from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
                          _check_limits, _check_method, _check_mu, _check_times,
                          _check_tolerances, _failure, _state_array, _with_identity)
+
+
+#: States per call of the Taylor batch's lane kernels: the host's SIMD width in doubles.
+LANES = simd_width()
 
 
 class _CompileNotice(_numba_event.Listener):
@@ -58,6 +62,15 @@ def _field_arguments(mu, width, method, rtol, atol):
     if method == "taylor":
         return taylor_kernels.stepper_kernels(model, stm, rtol, atol), params, origin
     return taylor_kernels.field_kernel(model, stm), params, origin
+
+
+@functools.lru_cache(maxsize=64)
+def _lane_arguments(mu, width, rtol, atol):
+    """``(kernels, params, origin)`` of the lane kernels of the Taylor batch
+    (:func:`orbits.core.lanes.taylor_lanes`), :data:`LANES` states a call."""
+    model, stm, _, origin = _model(mu, width)
+    return (taylor_kernels.stepper_kernels(model, stm, rtol, atol, LANES),
+            taylor_kernels.lane_parameters(model, LANES), origin)
 
 
 def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, method, stm):
@@ -281,11 +294,15 @@ def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAUL
     t_out = np.empty(n_rows)
     err = np.empty(n_rows)
     if n_rows:
-        kernel = kernels.taylor_batch if method == "taylor" else kernels.dop853_batch
-        _run_slices(kernel, min(workers, n_rows),
+        if method == "taylor":  # on SIMD lanes, threads across groups of rows
+            kernel, field = kernels.taylor_batch, _lane_arguments(mu, width, rtol, atol)
+            threads = min(workers, -(-n_rows // LANES))  # a group of lanes each at least
+        else:
+            kernel, field = kernels.dop853_batch, _field_arguments(mu, width, method, rtol, atol)
+            threads = min(workers, n_rows)
+        _run_slices(kernel, threads,
                     (y0s, np.ascontiguousarray(t_ends), y_outs, stats, t_out, err),
-                    (mu, rtol, atol, max_steps, min_radius),
-                    _field_arguments(mu, width, method, rtol, atol))
+                    (mu, rtol, atol, max_steps, min_radius), field)
     result = BatchPropagation(
         y_outs[:, :n].copy(), t_out, stats[:, 1].copy(), stats[:, 2].copy(), stats[:, 3].copy(),
         stats[:, 0].copy(), y_outs[:, n:].reshape(n_rows, n, n).copy() if stm else None,

@@ -38,21 +38,28 @@ def parameter_vector(model):
     return np.array([float(v) for v in model.parameters.values()])
 
 
-def stepper_kernels(model, stm, rtol, atol):
-    """The Taylor kernels of the stepper (:func:`orbits.core.taylor.taylor`) for a tolerance
-    pair: int64 ``[address at order p_abs, p_abs, address at order p_rel, p_rel]`` with
-    ``p = order_for(tol)``, both for arrays of ``max(p_abs, p_rel) + 1`` columns."""
+def stepper_kernels(model, stm, rtol, atol, width=1):
+    """The Taylor kernels of the stepper for a tolerance pair: int64 ``[address at order
+    p_abs, p_abs, address at order p_rel, p_rel]`` with ``p = order_for(tol)``, both for arrays
+    of ``max(p_abs, p_rel) + 1`` columns; ``width`` states a call (1:
+    :func:`orbits.core.taylor.taylor`; the SIMD width: :func:`orbits.core.lanes.taylor_lanes`)."""
     p_abs, p_rel = order_for(atol), order_for(rtol)
-    key = (type(model).__name__, model.size, bool(stm), p_abs, p_rel)
+    key = (type(model).__name__, model.size, bool(stm), p_abs, p_rel, width)
     out = _STEPPER.get(key)  # (the build's own table hashes the decomposition: slower)
     if out is None:
         columns = max(p_abs, p_rel) + 1
         dec = decomposition(model, stm)
-        k_abs = build(dec, p_abs, columns=columns, looped=stm)
-        k_rel = k_abs if p_rel == p_abs else build(dec, p_rel, columns=columns, looped=stm)
+        k_abs = build(dec, p_abs, width, columns=columns, looped=stm)
+        k_rel = k_abs if p_rel == p_abs else build(dec, p_rel, width, columns=columns,
+                                                   looped=stm)
         out = _STEPPER[key] = np.array([k_abs.address, p_abs, k_rel.address, p_rel],
                                        dtype=np.int64)
     return out
+
+
+def lane_parameters(model, width):
+    """The model's parameter vector repeated per lane, ``(n_params, width)``."""
+    return np.ascontiguousarray(np.repeat(parameter_vector(model)[:, None], width, axis=1))
 
 
 def field_kernel(model, stm):
