@@ -15,8 +15,9 @@ short family at eps = 0.1, from ``orbits.build_model``):
    coordinates), heyoka's to |X|.  A second row per tolerance times our compiled kernel
    called directly, to show what the Python side (validation, result object) costs;
 2. state + STM over one period: ours vs heyoka's variational integrator (``var_ode_sys``);
-3. a batch of 1000 states near the long orbit, one period each: ``propagate_batch``
-   (threads over slices of the rows, ``workers`` = the usable cores) vs heyoka's
+3. a batch of 1000 and of 100000 states near the long orbit, one period each:
+   ``propagate_batch`` (SIMD lanes, threads over groups of rows, ``workers`` = the usable
+   cores) vs heyoka's
    ``taylor_adaptive_batch`` (SIMD width ``recommended_simd_size()``) run serially and with
    ``ensemble_propagate_until_batch`` (threads).
 
@@ -53,7 +54,8 @@ except ImportError:  # optional
 
 MU = systems.SYSTEMS["earth-moon"].mass_ratio
 TOLS = (1e-11, 1e-12, 1e-13, 1e-15, 1e-16)
-N_BATCH = 1000
+#: Batch sizes (the ensemble of heyoka's is timed on the first only: its copies dominate).
+N_BATCH = (1000, 100_000)
 
 
 def best_time(func, repeat=5, number=1):
@@ -220,21 +222,22 @@ def stm_period(label, state, period):
             row(f"heyoka var tol {tol:g}", t_h, e_h)
 
 
-def batch(state, period):
+def batch(state, period, count):
     rng = np.random.default_rng(0)
-    states = state + 1e-3 * rng.standard_normal((N_BATCH, 4))
-    print(f"\n3. batch of {N_BATCH} states near the long orbit, one period each "
+    states = state + 1e-3 * rng.standard_normal((count, 4))
+    repeat = 7 if count <= 10_000 else 3
+    print(f"\n3. batch of {count} states near the long orbit, one period each "
           f"(ours: one thread per usable core, {_usable_cores()})")
     for tol in (1e-13, 1e-15):
         func = lambda: propagate_batch(states, period, MU, rtol=tol, atol=tol)  # noqa: E731
         res = func()
         if hy is None:
-            t_o = paired_times([func], repeat=7)[0]
+            t_o = paired_times([func], repeat=repeat)[0]
         else:
             bs = hy.recommended_simd_size()
             ta = hy.taylor_adaptive_batch(hy_system(MU), np.ascontiguousarray(states[:bs].T),
                                           tol=tol)
-            chunks = [np.ascontiguousarray(states[k:k + bs].T) for k in range(0, N_BATCH, bs)]
+            chunks = [np.ascontiguousarray(states[k:k + bs].T) for k in range(0, count, bs)]
             out = np.empty_like(states)
 
             def serial():
@@ -244,21 +247,24 @@ def batch(state, period):
                     ta.propagate_until(period)
                     out[k * bs:(k + 1) * bs] = ta.state.T
             serial()
-            t_o, t_s = paired_times([func, serial], repeat=7)
+            t_o, t_s = paired_times([func, serial], repeat=repeat)
             def ensemble():
                 def gen(tab, i):
                     tab.set_time(0.0)
                     tab.state[:] = chunks[i]
                     return tab
                 return hy.ensemble_propagate_until_batch(ta, period, len(chunks), gen)
-            ensemble()
-            t_e = best_time(ensemble, repeat=3)
+            t_e = None
+            if count == N_BATCH[0]:
+                ensemble()
+                t_e = best_time(ensemble, repeat=3)
             diff = float(np.abs(out - res.states).max())
         line = f"  tol {tol:g}: ours {t_o * 1e3:8.2f} ms"
         if hy is not None:
-            line += (f" | heyoka SIMD batch {bs}: serial {t_s * 1e3:8.2f} ms ({t_s / t_o:.2f}x),"
-                     f" ensemble threads {t_e * 1e3:8.2f} ms ({t_e / t_o:.2f}x) | "
-                     f"max |ours - heyoka| {diff:.1e}")
+            line += f" | heyoka SIMD batch {bs}: serial {t_s * 1e3:8.2f} ms ({t_s / t_o:.2f}x)"
+            if t_e is not None:
+                line += f", ensemble threads {t_e * 1e3:8.2f} ms ({t_e / t_o:.2f}x)"
+            line += f" | max |ours - heyoka| {diff:.1e}"
         print(line)
 
 
@@ -277,7 +283,8 @@ def main():
         single_period(label, state, period)
     for label, state, period in cases:
         stm_period(label, state, period)
-    batch(cases[0][1], cases[0][2])
+    for count in N_BATCH:
+        batch(cases[0][1], cases[0][2], count)
     print(f"\nload average at the end {os.getloadavg()}")
 
 

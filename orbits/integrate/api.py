@@ -2,7 +2,7 @@
 
 import functools
 import os
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import numpy as np
 from numba.core import event as _numba_event
@@ -218,18 +218,31 @@ def _slices(kernel, workers, arrays, scalars, abort, field):
         y0s, t_ends, y_outs, stats, t_out, err = (x[a:b] for x in arrays)
         kernel(y0s, t_ends, *scalars, y_outs, stats, t_out, err, *field, abort)
 
-    if workers == 1:
-        run(0, n_rows)
-        return
-    pool = ThreadPoolExecutor(workers, thread_name_prefix="orbits-batch")
+    # the first slice in this thread, the others on the pool's (kept: starting threads costs
+    # a good part of a small batch)
+    futures = [_pool(workers - 1).submit(run, a, b) for a, b in zip(ends[1:-1], ends[2:])]
     try:
-        for future in [pool.submit(run, a, b) for a, b in zip(ends[:-1], ends[1:])]:
+        run(ends[0], ends[1])
+        for future in futures:
             future.result()
     except BaseException:  # Ctrl-C in the wait: every slice stops at its next step (one whose
         abort[0] = 1       # start the signal interrupted, at its first: the flag stays set)
-        pool.shutdown(wait=True)
+        wait(futures)
         raise
-    pool.shutdown(wait=True)
+
+
+_POOL = []
+
+
+def _pool(threads):
+    """The batch's thread pool, with at least ``threads`` threads (kept for the process)."""
+    if not _POOL or _POOL[0]._max_workers < threads:
+        _POOL[:] = [ThreadPoolExecutor(max(threads, _usable_cores() - 1),
+                                       thread_name_prefix="orbits-batch")]
+    return _POOL[0]
+
+
+os.register_at_fork(after_in_child=_POOL.clear)  # a child has none of the parent's threads
 
 
 def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
