@@ -4,7 +4,8 @@ The convergence tables of the long, short and vertical families with the correct
 the true orbit, the long- and short-period family tables seeded with the series orbit, the
 3rd-order relation and reduced-equation coefficients (planar and vertical) from the numeric
 engine beside the sympy route, the vertical family, the axial family from its first branch
-point, and the bifurcations along the four families.  Every file has '#' provenance lines
+point, the bifurcations along the four families, and the convergence table of the invariant
+tori (long,short and long,short,vertical: invariance error by order and amplitude).  Every file has '#' provenance lines
 (package version, command, parameters) and the files are written atomically as a group
 (temporary files first, renamed together at the end).
 """

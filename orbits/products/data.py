@@ -22,7 +22,14 @@ nondimensional units:
 and the spatial products of :mod:`orbits.products.data_spatial` (vertical convergence table and
 third-order coefficients, the vertical family and the branch from its first branch point, the
 bifurcations along the four families: those of long and short from the same runs as their
-family files).
+family files), and
+
+``earth-moon_torus_convergence.csv``
+    Order-convergence table of the invariant tori (:mod:`orbits.products.torus_studies`):
+    the long and short modes at orders 3-11, then all three modes at orders 3-9, each
+    amplitude 0.005, 0.01, 0.02 applied to every mode; the invariance error over one longest
+    period on the verdict's grid, the predicted error figure and the verdict with its
+    frequency analysis over 1,000 longest periods.
 
 Every file carries ``#`` provenance lines (package version, command, parameters).  Everything
 is computed first; then the texts go to temporary files and are renamed into place together
@@ -36,7 +43,7 @@ import os
 
 from .. import continuation
 from ..model import cr3bp, systems
-from . import data_spatial, studies
+from . import data_spatial, studies, torus_studies
 from ..plumbing import files
 from ..plumbing.errors import InputError
 from ..plumbing.results import csv_text
@@ -62,19 +69,30 @@ PARAMETERS = dict(
     spatial_step=0.05,  # the vertical family
     branch_count=700,  # an upper bound: the branch reaches another family after about 430
     branch_step=0.02,
+    # the torus convergence table (orbits.products.torus_studies)
+    torus_modes=("long", "short"),
+    torus_orders=(3, 5, 7, 9, 11),
+    torus_amplitudes=(0.005, 0.01, 0.02),
+    torus_spatial_modes=("long", "short", "vertical"),
+    torus_spatial_orders=(3, 5, 7, 9),
+    torus_spatial_amplitudes=(0.005, 0.01, 0.02),
+    torus_periods=1000,  # the verdict's frequency analysis (the 1,000 periods)
 )
 #: A reduced set (``quick=True``, ``orbits data --quick``) for tests and smoke runs: the
 #: vertical family still goes to its branch point (about 32 members), the others are short.
 QUICK_PARAMETERS = dict(PARAMETERS, orders=(1, 3, 5), amplitudes=(0.01, 0.05), family_count=4,
                         vertical_orders=(1, 3, 5), vertical_amplitudes=(0.01, 0.05),
-                        vertical_count=40, branch_count=4)
+                        vertical_count=40, branch_count=4, torus_orders=(3, 5),
+                        torus_amplitudes=(0.01,), torus_spatial_orders=(3,),
+                        torus_spatial_amplitudes=(0.01,), torus_periods=20)
 
 PLANAR_FILES = ("earth-moon_convergence.csv", "earth-moon_long_family.csv",
                 "earth-moon_short_family.csv", "earth-moon_third_order.csv")
 SPATIAL_FILES = ("earth-moon_vertical_convergence.csv", "earth-moon_vertical_third_order.csv",
                  "earth-moon_vertical_family.csv", "earth-moon_axial_family.csv",
                  "earth-moon_bifurcations.csv")
-FILES = PLANAR_FILES + SPATIAL_FILES
+TORUS_FILES = ("earth-moon_torus_convergence.csv",)
+FILES = PLANAR_FILES + SPATIAL_FILES + TORUS_FILES
 
 THIRD_ORDER_COLUMNS = ("family", "relation", "i", "j", "monomial", "paper_name", "coefficient",
                        "sympy", "difference")
@@ -194,5 +212,7 @@ def generate_data(out_dir="data", quick=False, executor=None, progress=None, com
     family_texts = [continuation.family_csv_text(fam, command=f"{command} ({seed})")
                     for fam in families]
     spatial = data_spatial.spatial_texts(mu, params, command, SYSTEM, families)
-    texts = [convergence, *family_texts, third, *(spatial[name] for name in SPATIAL_FILES)]
+    tori = torus_studies.torus_data_text(mu, params, command, SYSTEM, executor)
+    texts = [convergence, *family_texts, third, *(spatial[name] for name in SPATIAL_FILES),
+             tori]
     return files.atomic_write_group(dict(zip(paths, texts)))

@@ -27,7 +27,9 @@ so the model is pickled to the workers rather than rebuilt per amplitude.  Any e
   The workers need ``l4orbits`` installed (the same version as the caller).
 
 Results do not depend on the executor: every case is a deterministic function of (model,
-amplitude), and rows come back in case order, not completion order.
+amplitude), and rows come back in case order, not completion order.  The machinery
+(:func:`run_cases`, :func:`timed_build`, :func:`check_executor`, :func:`read_rows`) is shared
+with the torus study, :mod:`orbits.products.torus_studies`.
 
 Failures
 --------
@@ -284,22 +286,16 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
         rtol, atol = check_correction_tolerances(rtol, atol)
     else:
         rtol, atol = checks.check_tolerance("rtol", rtol), checks.check_tolerance("atol", atol)
-    if executor is not None and not isinstance(executor, concurrent.futures.Executor):
-        raise InputError(f"executor must be a concurrent.futures.Executor, got {executor!r}")
+    check_executor(executor)
 
     rows = np.zeros(len(mus) * len(families) * len(orders) * len(amps), dtype=ROW_DTYPE)
-    total, done = len(rows), 0
+    done = 0
     pending = []  # (row index, model, amplitude)
     k = 0
     for mu in mus:
         for fam in families:
             for order in orders:
-                start = time.perf_counter()
-                try:
-                    model, failure = build_model(mu, fam, order, master), None
-                except NumericalFailure as exc:
-                    model, failure = None, exc
-                build_time = time.perf_counter() - start
+                model, failure, build_time = timed_build(build_model, mu, fam, order, master)
                 for amp in amps:
                     row = rows[k]
                     row["mass_ratio"], row["family"], row["master"] = mu, fam, master
@@ -309,20 +305,50 @@ def convergence_sweep(mass_ratio, family, orders, amplitudes, correct=False, exe
                         done += 1
                     else:
                         row["radius_of_convergence"] = model.radius_of_convergence
-                        pending.append((k, model, amp))
+                        pending.append((k, (model, amp, correct, rtol, atol)))
                     k += 1
+    return run_cases(rows, pending, _run_case, executor, progress, done)
+
+
+# ---------------------------------------------------------------------------------------------
+# the sweep machinery, shared with orbits.products.torus_studies
+
+
+def check_executor(executor):
+    """InputError unless ``executor`` is None or a ``concurrent.futures.Executor``."""
+    if executor is not None and not isinstance(executor, concurrent.futures.Executor):
+        raise InputError(f"executor must be a concurrent.futures.Executor, got {executor!r}")
+
+
+def timed_build(build, *args):
+    """``(model, None, seconds)`` from ``build(*args)``, or ``(None, failure, seconds)`` when
+    it raises :class:`NumericalFailure` (a resonance: the rows of that model fail, the sweep
+    goes on)."""
+    start = time.perf_counter()
+    try:
+        model, failure = build(*args), None
+    except NumericalFailure as exc:
+        model, failure = None, exc
+    return model, failure, time.perf_counter() - start
+
+
+def run_cases(rows, pending, case, executor=None, progress=None, done=0):
+    """Fill ``rows[k]`` with the dict ``case(*arguments)`` for every ``(k, arguments)`` of
+    ``pending``, serially (``executor`` None) or on the executor, rows in case order whatever
+    the completion order.  ``done`` rows are already filled (failed builds); ``progress(done,
+    len(rows))`` is called after them and after each case.  An exception (Ctrl-C included)
+    cancels the cases not yet started.  Returns ``rows``."""
+    total = len(rows)
     if progress and done:
         progress(done, total)
-
     if executor is None:
-        for k, model, amp in pending:
-            _fill(rows[k], _run_case(model, amp, correct, rtol, atol))
+        for k, arguments in pending:
+            _fill(rows[k], case(*arguments))
             done += 1
             if progress:
                 progress(done, total)
         return rows
-    futures = {executor.submit(_run_case, model, amp, correct, rtol, atol): k
-               for k, model, amp in pending}
+    futures = {executor.submit(case, *arguments): k for k, arguments in pending}
     try:
         for future in concurrent.futures.as_completed(futures):
             _fill(rows[futures[future]], future.result())
@@ -387,11 +413,19 @@ def write_convergence_csv(rows, path, command=None, parameters=None):
 
 def read_convergence_csv(path):
     """Read a CSV written by :func:`write_convergence_csv` back into a :data:`ROW_DTYPE` array."""
+    return read_rows(path, ROW_DTYPE, _TEXT, "a convergence table")
+
+
+def read_rows(path, dtype, text, what):
+    """Rows of a CSV written by :func:`orbits.plumbing.results.csv_text` with the columns of
+    the structured ``dtype`` (the names in ``text`` kept as str, integer fields as int, the
+    others float), or InputError naming ``what`` the file should have been."""
     names, body = read_csv(path)
-    if tuple(names) != COLUMNS:
-        raise InputError(f"{path} is not a convergence table (columns {names})")
-    rows = np.zeros(len(body), dtype=ROW_DTYPE)
+    if tuple(names) != dtype.names:
+        raise InputError(f"{path} is not {what} (columns {names})")
+    rows = np.zeros(len(body), dtype=dtype)
     for row, record in zip(rows, body):
-        for name, text in zip(names, record):
-            row[name] = text if name in _TEXT else (int(text) if name == "order" else float(text))
+        for name, value in zip(names, record):
+            kind = dtype[name].kind
+            row[name] = value if name in text else (int(value) if kind == "i" else float(value))
     return rows

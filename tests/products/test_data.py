@@ -17,7 +17,7 @@ import pytest
 import sympy as sp
 
 from orbits import cli, continuation
-from orbits.products import data, studies
+from orbits.products import data, studies, torus_studies
 from orbits.series import symbolic
 from orbits.plumbing import files
 from orbits.plumbing.errors import InputError
@@ -74,6 +74,25 @@ def test_convergence_table(products):
     for family in ("long", "short"):
         sel = rows[(rows["family"] == family) & (rows["amplitude"] == 0.01)]
         assert np.all(np.diff(np.log10(sel["closure_error"])) < -1.0)
+
+
+def test_torus_convergence_table(products):
+    out, _ = products
+    path = os.path.join(out, "earth-moon_torus_convergence.csv")
+    rows = torus_studies.read_torus_convergence_csv(path)
+    quick = data.QUICK_PARAMETERS
+    planar = len(quick["torus_orders"]) * len(quick["torus_amplitudes"])
+    spatial = len(quick["torus_spatial_orders"]) * len(quick["torus_spatial_amplitudes"])
+    assert len(rows) == planar + spatial
+    assert list(rows["modes"]) == ["long,short"] * planar + ["long,short,vertical"] * spatial
+    assert np.isnan(rows["amplitude_vertical"][:planar]).all()
+    assert (rows["amplitude_vertical"][planar:] == 0.01).all()  # each amplitude to every mode
+    assert list(rows["status"]) == ["ok"] * len(rows)
+    # the frequency analysis of the verdict ran (periods=20 here), and agrees with the series
+    assert np.all(rows["frequency_error"] < 1e-6)
+    # orders 3 -> 5 at eps = 0.01: the invariance error falls by the eps^2 of two orders
+    assert rows["invariance_error"][1] < rows["invariance_error"][0] / 100
+    assert any("periods=20" in line for line in comments(path))
 
 
 def lifted(state):

@@ -152,12 +152,22 @@ ORBITS = {
                {"--plot": BAD_FIGURES, "--csv": BAD_FILES}),
     "convergence": ({**COMMON, "--units": choice(UNITS, BAD_UNITS),
                      "--family": choice(("long", "short", "vertical")),
+                     # a torus study instead of --family (both: refused by argparse)
+                     "--modes": choice(("long,short", "long,vertical", "long,short,vertical"),
+                                       ("long,long", "", "radial")),
                      "--orders": one(mostly(
                          st.lists(st.integers(1, 8).map(str), min_size=1, max_size=4),
                          st.lists(ints_text(-5, 70), min_size=0, max_size=4)).map(",".join)),
+                     # cases: numbers, or A1:A2[:A3] vectors (valid with --modes)
                      "--amplitudes": one(mostly(
-                         st.lists(st.floats(1e-9, 0.6).map(repr), min_size=1, max_size=4),
-                         st.lists(floats_text(-1, 2), min_size=0, max_size=4)).map(",".join)),
+                         st.lists(st.one_of(
+                             st.floats(1e-9, 0.6).map(repr),
+                             st.lists(st.floats(0.0, 0.3).map(repr), min_size=2,
+                                      max_size=3).map(":".join)), min_size=1, max_size=4),
+                         st.lists(st.one_of(floats_text(-1, 2), st.lists(
+                             floats_text(-1, 2), min_size=1, max_size=4).map(":".join)),
+                             min_size=0, max_size=4)).map(",".join)),
+                     "--periods": one(floats_text(0.0, 50.0)),
                      "--correct": FLAG, "--workers": one(ints_text(1, 4)), "--quiet": FLAG},
                     {"--plot": BAD_FIGURES, "--csv": BAD_FILES}),
     "data": ({"--quick": FLAG, "--workers": one(ints_text(1, 4)), "--quiet": FLAG,
