@@ -45,7 +45,7 @@ from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from ..plumbing.results import csv_text
 from ..series.torus import build_torus_model
 from ..series.torus_relations import MODE_NAMES, MasterSet, check_modes, max_order
-from ..series.torus_verdict import GRID, _check_grid, invariance_error, status_of, verify_torus
+from ..series.torus_verdict import GRID, check_grid, invariance_error, status_of, verify_torus
 from .studies import _as_list, check_executor, read_rows, run_cases, timed_build
 
 #: Columns of a torus sweep row.  Synodic barycentric frame, nondimensional; times in seconds
@@ -159,7 +159,7 @@ def _run_torus_case(model, eps, grid, periods, rtol, atol):
         return row
     notes = list(torus.warnings)
     t = float(np.max(torus.periods))
-    count = _check_grid(grid, len(model.modes))
+    count = check_grid(grid, len(model.modes))
     row.update(evaluation_time=time.perf_counter() - start, longest_period=t,
                jacobi_constant=torus.jacobi_constant, defect=torus.defect,
                integration_time=t, grid_points=count ** len(model.modes))
@@ -247,7 +247,7 @@ def torus_convergence_sweep(mass_ratio, modes, orders, amplitudes, periods=None,
     if periods is not None:
         periods = checks.check_number("periods", periods, low=0.0, high=MAX_PERIODS,
                                       low_open=True)
-    _check_grid(grid, len(modes))
+    check_grid(grid, len(modes))
     rtol, atol = checks.check_tolerance("rtol", rtol), checks.check_tolerance("atol", atol)
     check_executor(executor)
 

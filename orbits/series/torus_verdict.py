@@ -104,7 +104,7 @@ def angle_grid(count, m):
     return np.array(list(itertools.product(axis, repeat=m)), dtype=float).reshape(-1, m)
 
 
-def _check_grid(grid, m):
+def check_grid(grid, m):
     count = GRID[m] if grid is None else check_integer("grid", grid, 1)
     if count ** m > MAX_GRID_POINTS:
         raise InputError(f"grid must be at most {int(MAX_GRID_POINTS ** (1.0 / m))} angles per "
@@ -144,7 +144,7 @@ def invariance_error(model, amplitudes, time=None, grid=None, rtol=VERIFY_RTOL,
     eps = _amplitudes(model, amplitudes)
     w = model._frequencies(eps)
     t = 2.0 * math.pi / float(np.min(w)) if time is None else check_positive("time", time)
-    theta = angle_grid(_check_grid(grid, len(model.modes)), len(model.modes))
+    theta = angle_grid(check_grid(grid, len(model.modes)), len(model.modes))
     start = model.principal_state(eps, theta)
     states = model._to_synodic(start)
     run = propagate_batch(states, t, model.mass_ratio, rtol=rtol, atol=atol,
@@ -376,7 +376,7 @@ def verify_torus(model, amplitudes, time=None, grid=None, periods=NAFF_PERIODS, 
         torus = model.torus(eps, theta0)
     w = torus.frequencies
     t = 2.0 * math.pi / float(np.min(w)) if time is None else check_positive("time", time)
-    count = _check_grid(grid, m)
+    count = check_grid(grid, m)
     inv_max, inv_rms = invariance_error(model, eps, t, count, rtol, atol, workers)
     measure = measured_modes(eps)
     failure = ""
