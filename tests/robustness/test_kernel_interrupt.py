@@ -28,19 +28,26 @@ DEADLINE = 15.0
 NEAR_L4 = ("0.49785", "0.8660254037844386", "0", "0")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def warm_kernels():
-    """Load (or compile) here every kernel the children run, so that they spend their CPU
-    time in the kernel, not in numba's compiler."""
+WARM = textwrap.dedent("""
     import numpy as np
     from orbits import integrate
 
-    state = np.array([float(v) for v in NEAR_L4])
+    state = np.array([0.49785, 0.8660254037844386, 0.0, 0.0])
+    mu = 0.012150585609624
     for method in ("taylor", "DOP853"):
-        integrate.propagate(state, 1.0, 0.012150585609624, method=method)
-        integrate.propagate_batch(np.tile(state, (2, 1)), 1.0, 0.012150585609624,
-                                  method=method)
-    integrate.propagate_to_event(state, 0.012150585609624, "y", state[1], max_time=10.0)
+        integrate.propagate(state, 1.0, mu, method=method)
+        integrate.propagate_batch(np.tile(state, (2, 1)), 1.0, mu, method=method)
+    integrate.propagate_to_event(state, mu, "y", state[1], max_time=10.0)
+""")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm_kernels():
+    """Load (or compile) every kernel the children run, in a child with their environment
+    (so in the disk caches they read: this process's kernels may come from another cache),
+    so that they spend their CPU time in the kernel, not in a compiler."""
+    subprocess.run([sys.executable, "-c", WARM], env=environment(), check=True,
+                   capture_output=True)
 
 
 def _cpu_seconds(pid):
@@ -73,8 +80,9 @@ def _ended(proc, sent):
         out, err = proc.communicate(timeout=DEADLINE - (time.monotonic() - sent))
     except subprocess.TimeoutExpired:
         proc.kill()
-        proc.communicate()
-        pytest.fail(f"still running {DEADLINE} s after the signal")
+        out, err = proc.communicate()
+        pytest.fail(f"still running {DEADLINE} s after the signal; stdout {out.decode()!r}, "
+                    f"stderr {err.decode()[-2000:]!r}")
     return proc.returncode, out.decode(), err.decode()
 
 
