@@ -6,9 +6,11 @@ import contextlib
 import errno
 import json
 import os
+import _thread
 import signal
 import sys
 import threading
+import time
 
 from .results import jsonable
 
@@ -84,6 +86,13 @@ class Terminated(KeyboardInterrupt):
 TERMINATING = {signal.SIGTERM: "terminated", signal.SIGHUP: "hung up"}
 
 
+def _interrupt_later(signum):
+    """Simulate ``signum`` in the main thread in a moment (a finaliser that swallowed it has
+    returned by then; one that swallows it again gets it once more)."""
+    time.sleep(0.01)
+    _thread.interrupt_main(signum)
+
+
 @contextlib.contextmanager
 def terminating_signals_raise():
     """Within the block, SIGTERM and SIGHUP raise :class:`Terminated` in this process.
@@ -105,12 +114,24 @@ def terminating_signals_raise():
             return
         raise Terminated(signum)
 
+    def unraisable(info):
+        # an interruption raised inside a finaliser (a weakref callback, __del__) cannot
+        # leave it: Python would print "Exception ignored" and go on.  Deliver it again from
+        # another thread, to be raised once the finaliser is done, where the program is.
+        if isinstance(info.exc_value, KeyboardInterrupt) and os.getpid() == owner:
+            signum = getattr(info.exc_value, "signum", signal.SIGINT)
+            threading.Thread(target=_interrupt_later, args=(signum,), daemon=True).start()
+            return
+        hook(info)
+
     previous = {}
     for sig in TERMINATING:
         if signal.getsignal(sig) == signal.SIG_DFL:
             previous[sig] = signal.signal(sig, handler)
+    hook, sys.unraisablehook = sys.unraisablehook, unraisable
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         for sig, old in previous.items():
             signal.signal(sig, old)

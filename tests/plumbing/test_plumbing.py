@@ -198,3 +198,28 @@ def test_an_unwritable_numba_cache_dir_is_replaced_with_a_note(monkeypatch, tmp_
     note = io.StringIO()
     assert numba_cache.configure(str(tmp_path), stream=note) is None
     assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path) and note.getvalue() == ""
+
+
+@pytest.mark.parametrize("raised", ["KeyboardInterrupt", "Terminated"])
+def test_an_interruption_swallowed_by_a_finaliser_is_raised_again(raised, capsys):
+    # Python cannot raise out of a finaliser: it prints "Exception ignored" and goes on, which
+    # would lose a Ctrl-C (or SIGTERM) that lands in a weakref callback
+    import signal as _signal
+
+    from orbits.plumbing import streams
+
+    exc = KeyboardInterrupt() if raised == "KeyboardInterrupt" else \
+        streams.Terminated(_signal.SIGTERM)
+
+    class Finalised:
+        def __del__(self):
+            raise exc
+
+    with pytest.raises(KeyboardInterrupt) as info:
+        with streams.terminating_signals_raise():
+            Finalised()  # collected at once: its __del__ raises
+            for _ in range(10 ** 7):
+                pass  # the interruption, delivered again, is raised here
+            pytest.fail("the interruption was lost")
+    assert type(info.value).__name__ == raised
+    assert "Exception ignored" not in capsys.readouterr().err
