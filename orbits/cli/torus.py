@@ -116,8 +116,8 @@ def _check_counts(args, modes):
     if args.state is None and args.amplitudes is None:
         raise InputError("--amplitudes A1,A2[,A3] (one per mode) or --state is required")
     if args.state is not None and args.amplitudes is not None:
-        raise InputError("--state finds the amplitudes of the torus through it: give "
-                         "--amplitudes or --state, not both")
+        raise InputError("give --amplitudes or --state (which finds the torus through that "
+                         "state), not both")
     if args.state is not None and args.angles is not None:
         raise InputError("--angles applies to --amplitudes (with --state the angles are found)")
     for flag, values in (("--amplitudes", args.amplitudes), ("--angles", args.angles)):
