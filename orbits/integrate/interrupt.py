@@ -14,7 +14,10 @@ arrives:
   GIL, so the watcher can run).
 * Once the kernel has returned, the caller (:mod:`.api`) runs the pending Python handlers
   (:func:`handle_pending`): ``KeyboardInterrupt``, or the command line's ``Terminated``, ends
-  the propagation.  A handler that returns normally (a caller's own) has asked for nothing:
+  the propagation.  One that a finaliser or a callback from C swallowed (Python prints
+  "Exception ignored" and goes on) is delivered again a moment later
+  (:func:`orbits.plumbing.streams.deliver_swallowed_interrupts`, installed with the
+  watcher): the run started again stops within a step.  A handler that returns normally (a caller's own) has asked for nothing:
   the caller clears the flag and runs the kernel again from the start, so the result is the
   uninterrupted one.  A flag left set by a signal that arrived between two propagations costs
   one such restart; clearing it before a run instead could lose a signal that arrives just
@@ -38,6 +41,8 @@ import signal
 import threading
 
 import numpy as np
+
+from ..plumbing.streams import deliver_swallowed_interrupts
 
 #: The signals that stop a running kernel: those asking the process to stop (others that
 #: have a Python handler, e.g. a profiler's timer, would only make it start again).
@@ -75,6 +80,7 @@ def _install():
     (tried once per process, from the main thread)."""
     global _ready, _pipe
     _ready = True
+    deliver_swallowed_interrupts()
     try:
         read, write = os.pipe()
     except OSError:

@@ -93,6 +93,31 @@ def _interrupt_later(signum):
     _thread.interrupt_main(signum)
 
 
+def deliver_swallowed_interrupts():
+    """Make an interruption that a finaliser or a callback from C swallowed arrive again.
+
+    Python cannot raise out of a weakref callback, a ``__del__`` or a ctypes callback: a
+    KeyboardInterrupt (or :class:`Terminated`) raised there is printed as "Exception ignored"
+    and lost, and the program goes on.  Installed once per process (chained before the
+    previous :data:`sys.unraisablehook`, which gets every other exception), the hook delivers
+    its signal again from another thread a moment later, to be raised where the program is;
+    a compiled propagation running then stops within a step, as for any signal
+    (:mod:`orbits.integrate.interrupt`)."""
+    if getattr(sys.unraisablehook, "delivers_interrupts", False):
+        return
+    owner, previous = os.getpid(), sys.unraisablehook
+
+    def hook(info):
+        if isinstance(info.exc_value, KeyboardInterrupt) and os.getpid() == owner:
+            signum = getattr(info.exc_value, "signum", signal.SIGINT)
+            threading.Thread(target=_interrupt_later, args=(signum,), daemon=True).start()
+            return
+        previous(info)
+
+    hook.delivers_interrupts = True
+    sys.unraisablehook = hook
+
+
 @contextlib.contextmanager
 def terminating_signals_raise():
     """Within the block, SIGTERM and SIGHUP raise :class:`Terminated` in this process.
@@ -114,24 +139,13 @@ def terminating_signals_raise():
             return
         raise Terminated(signum)
 
-    def unraisable(info):
-        # an interruption raised inside a finaliser (a weakref callback, __del__) cannot
-        # leave it: Python would print "Exception ignored" and go on.  Deliver it again from
-        # another thread, to be raised once the finaliser is done, where the program is.
-        if isinstance(info.exc_value, KeyboardInterrupt) and os.getpid() == owner:
-            signum = getattr(info.exc_value, "signum", signal.SIGINT)
-            threading.Thread(target=_interrupt_later, args=(signum,), daemon=True).start()
-            return
-        hook(info)
-
     previous = {}
     for sig in TERMINATING:
         if signal.getsignal(sig) == signal.SIG_DFL:
             previous[sig] = signal.signal(sig, handler)
-    hook, sys.unraisablehook = sys.unraisablehook, unraisable
+    deliver_swallowed_interrupts()
     try:
         yield
     finally:
-        sys.unraisablehook = hook
         for sig, old in previous.items():
             signal.signal(sig, old)

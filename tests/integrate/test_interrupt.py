@@ -153,3 +153,20 @@ def test_a_forked_child_drops_the_parents_pipe_and_installs_its_own():
 
 def test_the_status_has_a_message():
     assert "interrupted" in STATUS_MESSAGES[INTERRUPTED]
+
+
+def test_a_ctrl_c_that_a_finaliser_swallowed_still_stops_the_propagation(own_sigint_handler):
+    # Python cannot raise out of a __del__ (nor a weakref or ctypes callback): the hook gives
+    # the signal again a moment later, and the propagation running then stops at once
+    from orbits.plumbing import streams
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    streams.deliver_swallowed_interrupts()  # (pytest has put a hook of its own in between)
+
+    class Finalised:
+        def __del__(self):
+            raise KeyboardInterrupt
+
+    Finalised()
+    with pytest.raises(KeyboardInterrupt):
+        propagate(NEAR_L4, 1e7, EARTH_MOON, max_steps=10 ** 9)  # minutes, uninterrupted
