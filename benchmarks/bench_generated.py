@@ -1,5 +1,6 @@
 """Generated Taylor kernels (LLVM, :mod:`orbits.core.generated`) against the hand-written numba
-recurrences (:func:`orbits.core.series.cr3bp`), side by side in one run.  Run by hand::
+recurrences (``tests/reference/taylor_recurrences.py``, the former core), side by side in one
+run.  Run by hand::
 
     python benchmarks/bench_generated.py
 
@@ -17,17 +18,21 @@ Earth-Moon L4 offset of 0.05, mu of Earth-Moon.
 import contextlib
 import io
 import os
+import sys
 import tempfile
 import time
 
 import numpy as np
 from numba import njit
 
-from reference import taylor_recurrences as series
 from orbits.core.generated import llvm as gl
 from orbits.core.generated.decomposition import decompose
 from orbits.core.taylor import order_for
 from orbits.model.equations import cr3bp_centred
+
+# the hand-written recurrences, kept once in the tests (tests/reference) as the baseline
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from reference import taylor_recurrences as series  # noqa: E402
 
 MU = 0.012150585609624
 ORDERS = (order_for(1e-12), order_for(1e-15))

@@ -21,7 +21,7 @@ from numba import njit
 
 from .fields import JIT, call_address, distance2_min, positions
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
-from .taylor import _shift_out, _two_sum
+from .taylor import _shift_out, _two_sum, radius
 
 _EPS = 2.220446049250313e-16
 
@@ -125,12 +125,7 @@ def taylor_lanes(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, sta
                     status[lane] = NON_FINITE
                     active[lane] = False
                     continue
-                log_rho = math.inf
-                if n1 > 0.0:
-                    log_rho = math.log(scale / n1) / (p - 1)
-                if n2 > 0.0:
-                    log_rho = min(log_rho, math.log(scale / n2) / p)
-                rho = math.exp(log_rho)
+                rho = radius(n1, n2, scale, p)
                 h_abs = rho * factor
                 direction = 1.0 if t_ends[row] >= 0.0 else -1.0
                 remaining = direction * ((t_ends[row] - t[lane]) - ct[lane])

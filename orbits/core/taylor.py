@@ -140,15 +140,21 @@ def _step_size(X, n, p, scale, factor):
             n2 = a2
     if not math.isfinite(n1):
         n2 = n1
-    # rho = min((scale / n1)^(1/(p-1)), (scale / n2)^(1/p)) through logarithms: two logs and
-    # one exp instead of two pows
+    rho = radius(n1, n2, scale, p)
+    return rho * factor, rho, n2
+
+
+@njit(**JIT)
+def radius(n1, n2, scale, p):
+    """The Jorba-Zou radius ``min((scale / n1)^(1/(p-1)), (scale / n2)^(1/p))`` from the
+    norms of the last two coefficients (through logarithms: two logs and one exp instead of
+    two pows)."""
     log_rho = math.inf
     if n1 > 0.0:
         log_rho = math.log(scale / n1) / (p - 1)
     if n2 > 0.0:
         log_rho = min(log_rho, math.log(scale / n2) / p)
-    rho = math.exp(log_rho)
-    return rho * factor, rho, n2
+    return math.exp(log_rho)
 
 
 @njit(**JIT)
