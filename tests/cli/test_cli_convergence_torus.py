@@ -30,7 +30,9 @@ def test_torus_study_csv_plot_and_json(tmp_path, capsys):
             "--json"]
     assert cli.main(argv) == 0
     out, err = capsys.readouterr()
-    assert err == ""  # no progress bar off a terminal, the model's warnings kept on the rows
+    # no progress bar off a terminal, the model's warnings kept on the rows (a first use of
+    # the kernels in this process may say that it compiles them)
+    assert [line for line in err.splitlines() if not line.startswith("orbits: compiling")] == []
     payload = json.loads(out)
     assert payload["modes"] == ["long", "short"] and payload["failed"] == 0
     rows = payload["rows"]
