@@ -159,7 +159,8 @@ def run(args):
     from ..plumbing.errors import SeriesWarning
     from ..plumbing.files import atomic_write_group
     from ..series.torus import build_torus_model
-    from ..series.torus_verdict import GRID, fit_torus, verify_torus
+    from ..series.torus_fit import fit_torus
+    from ..series.torus_verdict import GRID, verify_torus
 
     mu = mass_ratio_of(args, l4=True)
     un, system = units_of(args), system_of(args)
@@ -201,7 +202,7 @@ def run(args):
 
 
 def _payload(args, mu, un, system, model, torus, verdict, fit, warnings):
-    from ..series.torus_verdict import ELEMENT_NAMES
+    from ..series.torus_fit import ELEMENT_NAMES
 
     smallest = model.smallest_divisor
     out = {
@@ -337,7 +338,7 @@ def _figure(args, model, torus, eps, theta):
 
 
 def _lines(args, mu, un, model, torus, verdict, fit):
-    from ..series.torus_verdict import ELEMENT_NAMES
+    from ..series.torus_fit import ELEMENT_NAMES
 
     ll, tl = un.label("length"), un.label("time")
     names = "x, y, z, vx, vy, vz" if model.dimension == 3 else "x, y, vx, vy"

@@ -255,8 +255,8 @@ class TorusModel(Result):
 
     def fit(self, state, **options):
         """The torus through a synodic state, by Newton on the series
-        (:func:`orbits.series.torus_verdict.fit_torus`, whose keywords ``options`` takes)."""
-        from .torus_verdict import fit_torus
+        (:func:`orbits.series.torus_fit.fit_torus`, whose keywords ``options`` takes)."""
+        from .torus_fit import fit_torus
 
         return fit_torus(self, state, **options)
 

@@ -15,9 +15,10 @@ from orbits.plumbing.errors import InputError, NumericalFailure, SeriesWarning
 from orbits.plumbing.results import results_equal
 from orbits.series.models import build_model
 from orbits.series.torus import build_torus_model
-from orbits.series.torus_verdict import (TorusFit, TorusVerdict, angle_grid, fit_torus, hann,
-                                         invariance_error, measure_frequencies,
-                                         measured_modes, status_of, verify_torus)
+from orbits.series.torus_fit import TorusFit, fit_torus
+from orbits.series.torus_verdict import (TorusVerdict, angle_grid, hann, invariance_error,
+                                         measure_frequencies, measured_modes, status_of,
+                                         verify_torus)
 from reference import EARTH_MOON
 from reference import cr3bp as ref
 from reference.naff import peak_frequency
