@@ -19,19 +19,13 @@ from orbits.plumbing.progress import Progress
 from orbits.plumbing.errors import InputError, NumericalFailure
 
 from reference import EARTH_MOON
-TIME_COLUMNS = ("build_time", "evaluation_time", "verification_time")
+import sweep_rows
+from sweep_rows import TIME_COLUMNS
 
 
 def assert_same_rows(a, b):
-    """Every column but the timings identical (bit for bit, NaN where NaN)."""
-    assert a.dtype == b.dtype and a.shape == b.shape
-    for name in studies.COLUMNS:
-        if name in TIME_COLUMNS:
-            continue
-        if a.dtype[name].kind == "f":
-            assert np.array_equal(a[name], b[name], equal_nan=True), name
-        else:
-            assert list(a[name]) == list(b[name]), name
+    """Every column but the timings identical (:func:`sweep_rows.assert_same_rows`)."""
+    sweep_rows.assert_same_rows(a, b, studies.COLUMNS)
 
 
 @pytest.fixture(scope="module")

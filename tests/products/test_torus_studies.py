@@ -16,20 +16,14 @@ from orbits.series import torus_verdict
 from orbits.series.torus import build_torus_model
 
 from reference import EARTH_MOON
+import sweep_rows
+from sweep_rows import TIME_COLUMNS
 
-TIME_COLUMNS = ("build_time", "evaluation_time", "verification_time")
 
 
 def assert_same_rows(a, b):
-    """Every column but the timings identical (bit for bit, NaN where NaN)."""
-    assert a.dtype == b.dtype and a.shape == b.shape
-    for name in torus_studies.COLUMNS:
-        if name in TIME_COLUMNS:
-            continue
-        if a.dtype[name].kind == "f":
-            assert np.array_equal(a[name], b[name], equal_nan=True), name
-        else:
-            assert list(a[name]) == list(b[name]), name
+    """Every column but the timings identical (:func:`sweep_rows.assert_same_rows`)."""
+    sweep_rows.assert_same_rows(a, b, torus_studies.COLUMNS)
 
 
 @pytest.fixture(scope="module")
