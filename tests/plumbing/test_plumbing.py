@@ -8,6 +8,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 import types
 from dataclasses import dataclass
 
@@ -218,7 +219,8 @@ def test_an_interruption_swallowed_by_a_finaliser_is_raised_again(raised, capsys
     with pytest.raises(KeyboardInterrupt) as info:
         with streams.terminating_signals_raise():
             Finalised()  # collected at once: its __del__ raises
-            for _ in range(10 ** 7):
+            end = time.monotonic() + 10.0  # a busy machine may start the thread late
+            while time.monotonic() < end:
                 pass  # the interruption, delivered again, is raised here
             pytest.fail("the interruption was lost")
     assert type(info.value).__name__ == raised
