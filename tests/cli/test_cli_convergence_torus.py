@@ -13,14 +13,7 @@ from orbits.model import systems
 from orbits.products import torus_studies
 
 from reference import EARTH_MOON
-
-
-def exit_status(argv):
-    """The exit status of the CLI, whether argparse exits or the handler returns."""
-    try:
-        return cli.main(argv)
-    except SystemExit as exc:
-        return exc.code
+from cli_helpers import assert_refused, exit_code
 
 
 def test_torus_study_csv_plot_and_json(tmp_path, capsys):
@@ -101,11 +94,7 @@ def test_torus_study_bad_input(tmp_path, capsys, change, match):
     csv_path = tmp_path / "t.csv"
     argv = ["convergence", "--modes", "long,short", "--orders", "3", "--amplitudes", "0.01",
             "--csv", str(csv_path)] + change
-    assert exit_status(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert match in err
-    assert not csv_path.exists()
+    assert_refused(capsys, argv, match, csv_path)
 
 
 @pytest.mark.parametrize("change, match", [
@@ -115,7 +104,7 @@ def test_torus_study_bad_input(tmp_path, capsys, change, match):
 def test_family_study_refuses_the_torus_options(tmp_path, capsys, change, match):
     argv = ["convergence", "--family", "long", "--orders", "3", "--amplitudes", "0.01",
             "--csv", str(tmp_path / "c.csv")] + change
-    assert exit_status(argv) == 2
+    assert exit_code(argv) == 2
     assert match in capsys.readouterr().err
     assert not (tmp_path / "c.csv").exists()
 
@@ -123,7 +112,7 @@ def test_family_study_refuses_the_torus_options(tmp_path, capsys, change, match)
 def test_family_or_modes_is_required(tmp_path, capsys):
     argv = ["convergence", "--orders", "3", "--amplitudes", "0.01", "--csv",
             str(tmp_path / "c.csv")]
-    assert exit_status(argv) == 2
+    assert exit_code(argv) == 2
     assert "one of the arguments --family --modes is required" in capsys.readouterr().err
 
 

@@ -10,6 +10,7 @@ import pytest
 
 from orbits.cli import main
 from reference import cr3bp as reference
+from cli_helpers import exit_code
 
 MU = 0.012150585609624
 JPL = ["x", "y", "z", "vx", "vy", "vz", "jacobi_constant", "period"]
@@ -18,13 +19,6 @@ JPL = ["x", "y", "z", "vx", "vy", "vz", "jacobi_constant", "period"]
 def table(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(line for line in fh if not line.startswith("#")))
-
-
-def exit_code(argv):
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
 
 
 def test_vertical_family_csv_and_json(tmp_path, capsys):

@@ -21,6 +21,7 @@ from scipy.optimize import minimize_scalar
 
 from orbits.cli import main
 from orbits.continuation.family import orbit_geometry
+from cli_helpers import exit_code
 
 MU = 0.012150585609624                              # JPL periodic-orbit catalogue, Earth-Moon
 L_KM = 384400.0                                     # Moon mean distance (km)
@@ -48,13 +49,6 @@ def header(path):
 def run_json(argv, capsys):
     assert main(argv) == 0
     return json.loads(capsys.readouterr().out)
-
-
-def exit_code(argv):
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
 
 
 def min_distances(state, period, mu, samples=801):

@@ -11,17 +11,10 @@ from orbits import cli
 from orbits.cli import main
 from reference import EARTH_MOON
 from reference import cr3bp as reference
+from cli_helpers import exit_code
 
 KEYS = {"mass_ratio", "family", "order", "amplitude", "frequency", "period", "state",
         "jacobi_constant", "closure_error", "warnings", "reduced_equation"}
-
-
-def exit_code(argv):
-    """Exit status of the CLI, whether it returns it or exits through argparse."""
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
 
 
 def run_json(capsys, *argv):

@@ -16,15 +16,9 @@ from orbits.series.torus import build_torus_model
 from orbits.series.torus_verdict import angle_grid
 from reference import EARTH_MOON
 from reference import cr3bp as ref
+from cli_helpers import exit_code
 
 FAST = ("--periods", "30", "--grid", "4")
-
-
-def exit_code(argv):
-    try:
-        return main(argv)
-    except SystemExit as exc:
-        return exc.code
 
 
 def run_json(capsys, *argv):

@@ -13,6 +13,7 @@ from orbits import InputError, NumericalFailure, cli, periodic
 from orbits.model import cr3bp
 from reference import EARTH_MOON
 from reference import cr3bp as reference
+from cli_helpers import exit_code
 
 
 def scipy_flow(state, period, mu, stm=False):
@@ -225,13 +226,6 @@ def test_cli_correct_fix_period_text(capsys):
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
     assert "periodic orbit" in out and repr(orbit.period)[:10] in out
-
-
-def exit_code(argv):
-    try:
-        return cli.main(argv)
-    except SystemExit as exc:  # argparse errors exit directly
-        return exc.code
 
 
 def test_cli_correct_failures(capsys):

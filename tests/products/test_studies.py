@@ -21,6 +21,7 @@ from orbits.plumbing.errors import InputError, NumericalFailure
 from reference import EARTH_MOON
 import sweep_rows
 from sweep_rows import TIME_COLUMNS
+from cli_helpers import assert_refused
 
 
 def assert_same_rows(a, b):
@@ -349,14 +350,6 @@ def test_cli_convergence_text_and_failures(tmp_path, capsys):
     assert list(rows["status"]) == ["ok", "failed"] and np.isnan(rows["period_error"]).all()
 
 
-def exit_status(argv):
-    """The exit status of the CLI, whether argparse exits or the handler returns."""
-    try:
-        return cli.main(argv)
-    except SystemExit as exc:
-        return exc.code
-
-
 @pytest.mark.parametrize("change, match", [
     (["--orders", "0,3"], "orders"),
     (["--orders", "1.5"], "orders"),
@@ -369,11 +362,7 @@ def test_cli_convergence_bad_input(tmp_path, capsys, change, match):
     csv_path = tmp_path / "conv.csv"
     argv = ["convergence", "--family", "long", "--orders", "1,3", "--amplitudes", "0.01",
             "--csv", str(csv_path)] + change
-    assert exit_status(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert match in err
-    assert not csv_path.exists()
+    assert_refused(capsys, argv, match, csv_path)
 
 
 def test_cli_workers_match_serial(tmp_path, capsys):
