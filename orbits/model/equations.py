@@ -24,11 +24,12 @@ notes derive it):
   ``s_i <= -1/2`` and for the higher coefficients of ``r_i^2`` (sums of the offsets'
   squares, as in series.py).
 
-The variational equations come from :func:`orbits.model.expressions.variational` on the same
+The variational equations come from :func:`orbits.model.expression_calculus.variational` on the same
 graph.
 """
 
-from .expressions import offset_sum, param, powm1, var, variational
+from .expression_calculus import variational
+from .expressions import offset_sum, param, powm1, var
 
 # sqrt(3) / 2 as a double-double (hi + lo, |lo| < ulp(hi) / 2), and sqrt(3) to a double
 S3_HI = 0.8660254037844386

@@ -1,4 +1,5 @@
-"""Equations of motion as data: a small expression graph, its numpy evaluation and derivatives.
+"""Equations of motion as data: a small expression graph (its values and derivatives are
+:mod:`orbits.model.expression_calculus`).
 
 An expression is an :class:`Expr` node: a constant (a double), a state variable (by index), a
 parameter (by name), or an operation on other nodes.  Nodes are hash-consed: building the
@@ -57,6 +58,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 import numpy as np
+
 
 _TABLE = weakref.WeakValueDictionary()
 _SERIAL = itertools.count()
@@ -159,7 +161,7 @@ def param(name):
     return _node("param", (), str(name))
 
 
-def _is(x, v):
+def is_constant(x, v):
     return x.op == "const" and x.value == v
 
 
@@ -172,9 +174,9 @@ def add(a, b):
     a, b = as_expr(a), as_expr(b)
     if a.op == "const" and b.op == "const":
         return const(a.value + b.value)
-    if _is(a, 0.0):
+    if is_constant(a, 0.0):
         return b
-    if _is(b, 0.0):
+    if is_constant(b, 0.0):
         return a
     if a is b:
         return mul(2.0, a)
@@ -190,9 +192,9 @@ def sub(a, b):
     a, b = as_expr(a), as_expr(b)
     if a.op == "const" and b.op == "const":
         return const(a.value - b.value)
-    if _is(b, 0.0):
+    if is_constant(b, 0.0):
         return a
-    if _is(a, 0.0):
+    if is_constant(a, 0.0):
         return neg(b)
     if a is b:
         return const(0.0)
@@ -232,9 +234,9 @@ def div(a, b):
     a, b = as_expr(a), as_expr(b)
     if a.op == "const" and b.op == "const":
         return const(a.value / b.value)
-    if _is(b, 1.0):
+    if is_constant(b, 1.0):
         return a
-    if _is(a, 0.0):
+    if is_constant(a, 0.0):
         return const(0.0)
     return _node("div", (a, b))
 
@@ -269,7 +271,7 @@ def power(a, exponent):
     if alpha == 0.5:
         return sqrt(a)
     if a.op == "const":
-        return const(_pow_value(a.value, alpha))
+        return const(power_value(a.value, alpha))
     return _node("pow", (a,), alpha)
 
 
@@ -336,7 +338,7 @@ def dot(pairs):
                 sign = -sign
         a = a.args[0] if a.op == "neg" else a
         b = b.args[0] if b.op == "neg" else b
-        if _is(a, 0.0) or _is(b, 0.0):
+        if is_constant(a, 0.0) or is_constant(b, 0.0):
             continue
         if b.op == "const":
             a, b = b, a
@@ -351,59 +353,24 @@ def dot(pairs):
     return _node("dot", args, tuple(sg for _, _, sg in terms))
 
 
-def two_sum(a, b):
-    """``(s, e)`` with ``s = fl(a + b)`` and ``s + e = a + b`` exactly (Knuth)."""
-    s = a + b
-    z = s - a
-    return s, (a - (s - z)) + (b - z)
-
-
-def offset_sum_value(x, total, factors, offsets):
-    """Value of :func:`offset_sum` (numbers or arrays)."""
-    acc = 0.0
-    for f, (hi, lo) in zip(factors, offsets):
-        s, e = two_sum(x, hi)
-        acc = acc + (f * s + f * (e + lo))
-    return acc
-
-
-# --- evaluation ----------------------------------------------------------------------------
-
-def _pow_value(x, alpha):
+def power_value(x, alpha):
     """``x ** alpha``; exponents with 2 alpha an integer by products and one sqrt (what the
     generated code does, so both round alike)."""
     if (2 * alpha).is_integer():
         n = int(abs(2 * alpha))
-        q = _int_power(x, n // 2)
+        q = integer_power(x, n // 2)
         if n % 2:
             q = np.sqrt(x) if q is None else q * np.sqrt(x)
         return 1.0 / q if alpha < 0 else q
     return np.power(x, alpha)
 
 
-def _int_power(x, m):
+def integer_power(x, m):
     """x^m (m >= 0) by left-to-right products; None for m = 0 (the caller's empty product)."""
     q = None
     for _ in range(m):
         q = x if q is None else q * x
     return q
-
-
-def powm1_value(s, u, alpha):
-    """Value of :func:`powm1` on numbers or arrays (its documented method)."""
-    n = int(abs(2 * alpha))
-    with np.errstate(all="ignore"):
-        s = np.asarray(s, dtype=float)
-        u = np.asarray(u, dtype=float)
-        w = 1.0 + s
-        coeffs = [math.comb(n, i) for i in range(n, 0, -1)]  # C(n, n) ... C(n, 1)
-        poly = np.full_like(s, float(coeffs[0]))
-        for c in coeffs[1:]:
-            poly = c + s * poly
-        q = _pow_value(w, n / 2.0)
-        far = s * poly / (q + 1.0) if alpha > 0 else -s * poly / (q * (1.0 + q))
-        near = _pow_value(u, alpha) - 1.0
-        return np.where(s + 0.5 <= 0.0, near, far)
 
 
 def topological(exprs):
@@ -425,147 +392,6 @@ def topological(exprs):
                 if id(a) not in seen:
                     stack.append((a, False))
     return order
-
-
-def evaluate(exprs, state, params=None):
-    """Values of the expressions ``exprs`` at ``state`` (numpy, double precision).
-
-    Parameters
-    ----------
-    exprs : sequence of Expr
-    state : array_like, shape (n,) or (n, ...)
-        ``state[i]`` is the value of ``var(i)`` (trailing axes evaluate many states at once).
-    params : dict, optional
-        Parameter values by name.
-
-    Returns
-    -------
-    ndarray, shape (len(exprs),) + state.shape[1:]
-    """
-    state = np.asarray(state, dtype=float)
-    params = params or {}
-    shape = state.shape[1:]
-    values = {}
-    with np.errstate(all="ignore"):
-        for node in topological(exprs):
-            a = [values[id(x)] for x in node.args]
-            op = node.op
-            if op == "const":
-                v = np.full(shape, node.value)
-            elif op == "var":
-                v = state[node.value]
-            elif op == "param":
-                v = np.full(shape, float(params[node.value]))
-            elif op == "add":
-                v = a[0] + a[1]
-            elif op == "sub":
-                v = a[0] - a[1]
-            elif op == "mul":
-                v = a[0] * a[1]
-            elif op == "div":
-                v = a[0] / a[1]
-            elif op == "neg":
-                v = -a[0]
-            elif op == "sqrt":
-                v = np.sqrt(a[0])
-            elif op == "pow":
-                v = _pow_value(a[0], node.value)
-            elif op == "powm1":
-                v = powm1_value(a[0], a[1], node.value)
-            elif op == "select":
-                v = np.where(a[0] <= 0.0, a[1], a[2])
-            elif op == "offset_sum":
-                v = offset_sum_value(a[0], a[1], a[2:], node.value)
-            elif op == "dot":
-                v = sum(sg * a[2 * i] * a[2 * i + 1] for i, sg in enumerate(node.value))
-            else:
-                raise ValueError(f"unknown operation {op!r}")
-            values[id(node)] = np.asarray(v, dtype=float)
-    return np.array([values[id(e)] for e in exprs])
-
-
-# --- derivatives ---------------------------------------------------------------------------
-
-def diff(expr, variable, _memo=None):
-    """The derivative of ``expr`` with respect to ``variable`` (a ``var`` node or an index).
-
-    Rules: the usual ones; ``d powm1(s, u; alpha) = alpha u^(alpha - 1) du`` (``u`` is
-    ``1 + s``, so ``du = ds``; ``u`` is the O(1) form); ``d select(t, a, b) = select(t, da,
-    db)`` (the two forms are one function).
-    """
-    v = variable if isinstance(variable, Expr) else var(variable)
-    memo = {} if _memo is None else _memo
-    for node in topological([expr]):
-        if id(node) in memo:
-            continue
-        d = [memo[id(x)] for x in node.args]
-        a = node.args
-        op = node.op
-        if op in ("const", "param"):
-            r = const(0.0)
-        elif op == "var":
-            r = const(1.0 if node is v else 0.0)
-        elif op == "add":
-            r = d[0] + d[1]
-        elif op == "sub":
-            r = d[0] - d[1]
-        elif op == "neg":
-            r = -d[0]
-        elif op == "mul":
-            r = d[0] * a[1] + a[0] * d[1]
-        elif op == "div":
-            r = (d[0] - node * d[1]) / a[1] if not _is(d[1], 0.0) else d[0] / a[1]
-        elif op == "sqrt":
-            r = d[0] / (2.0 * node) if not _is(d[0], 0.0) else const(0.0)
-        elif op == "pow":
-            r = (node.value * power(a[0], node.value - 1.0)) * d[0] if not _is(d[0], 0.0) \
-                else const(0.0)
-        elif op == "powm1":
-            r = (node.value * power(a[1], node.value - 1.0)) * d[1] if not _is(d[1], 0.0) \
-                else const(0.0)
-        elif op == "select":
-            r = select(a[0], d[1], d[2])
-        elif op == "dot":
-            r = const(0.0)
-            for i, sg in enumerate(node.value):
-                term = d[2 * i] * a[2 * i + 1] + a[2 * i] * d[2 * i + 1]
-                r = r + term if sg > 0 else r - term
-        elif op == "offset_sum":
-            # d sum_i f_i (x + c_i) = sum_i df_i (x + c_i) + A dx
-            keep = [i for i, di in enumerate(d[2:]) if not _is(di, 0.0)]
-            r = a[1] * d[0]
-            if keep:
-                r = offset_sum(a[0], [d[2 + i] for i in keep],
-                               [node.value[i] for i in keep]) + r
-        else:
-            raise ValueError(f"unknown operation {op!r}")
-        memo[id(node)] = r
-    return memo[id(expr)]
-
-
-def jacobian(exprs, n):
-    """``J[i][j] = d exprs[i] / d var(j)`` for j < n (nested tuples of Expr)."""
-    memos = [{} for _ in range(n)]
-    return tuple(tuple(diff(e, j, memos[j]) for j in range(n)) for e in exprs)
-
-
-def variational(exprs):
-    """The field ``exprs`` (of the state ``var(0..n-1)``) followed by its variational
-    equations ``Phi' = J Phi``, with ``Phi`` row-major in ``var(n .. n + n^2 - 1)``; ``J``
-    from :func:`jacobian` (the same graph), each entry of ``J Phi`` one :func:`dot`.
-
-    Returns
-    -------
-    tuple of Expr, length n + n^2
-    """
-    n = len(exprs)
-    jac = jacobian(exprs, n)
-    phi = [[var(n + n * i + j) for j in range(n)] for i in range(n)]
-    out = list(exprs)
-    for i in range(n):
-        for j in range(n):
-            out.append(dot([(jac[i][m], phi[m][j], 1) for m in range(n)]))
-    return tuple(out)
 
 
 def to_string(expr):

@@ -18,7 +18,7 @@ import orbits
 from orbits.model import cr3bp, systems
 from orbits.core.generated import taylor_kernels
 from orbits.core.generated.llvm import build
-from orbits.model.expressions import powm1_value
+from orbits.model.expression_calculus import powm1_value
 from orbits.model.problem import CR3BP
 from orbits.integrate import propagate, propagate_to_event
 

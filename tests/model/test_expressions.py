@@ -10,6 +10,7 @@ import pytest
 import sympy as sp
 from reference import cr3bp as reference
 
+from orbits.model import expression_calculus as calc
 from orbits.model import expressions as ex
 from orbits.model.equations import S3_HI, S3_LO, cr3bp_centred
 
@@ -49,7 +50,7 @@ def test_evaluate_matches_numpy_and_simplifications_keep_values():
              2.0 - mu / y]
     rng = np.random.default_rng(0)
     s = rng.uniform(0.1, 2.0, size=(3, 50))
-    got = ex.evaluate(exprs, s, {"m": 0.3})
+    got = calc.evaluate(exprs, s, {"m": 0.3})
     xs, ys, zs = s
     want = [xs * ys - zs / (1.0 + xs * xs), np.sqrt(xs) * (ys * ys * ys) - ys, -(0.3 * xs),
             np.where(ys <= 0.5, xs, zs), xs ** -2.5 + zs ** 1.25, 2.0 - 0.3 / ys]
@@ -61,7 +62,7 @@ def test_powm1_is_accurate_relative_to_its_value(alpha):
     # s from 1e-12 (where the direct form loses everything) to -0.999 (near the mass)
     s = np.concatenate([np.geomspace(1e-12, 0.9, 20), -np.geomspace(1e-12, 0.999, 25)])
     u = 1.0 + s  # exact enough for the near branch test below: compare against u itself
-    got = ex.powm1_value(s, u, alpha)
+    got = calc.powm1_value(s, u, alpha)
     with mp.workdps(40):
         want = np.array([float((1 + mp.mpf(v)) ** mp.mpf(alpha) - 1) if v > -0.5 else
                          float(mp.mpf(w) ** mp.mpf(alpha) - 1) for v, w in zip(s, u)])
@@ -87,7 +88,7 @@ def test_field_matches_hand_written_barycentric_field(spatial, stm):
     rng = np.random.default_rng(1)
     for state in _states(spatial, stm, rng):
         want = reference.field(0.0, state, MU)
-        got = ex.evaluate(f, _centred(state, MU), {"mass_ratio": MU})
+        got = calc.evaluate(f, _centred(state, MU), {"mass_ratio": MU})
         # the barycentric reference rounds its O(1) terms: absolute ~1e-16 of the O(1) scale
         np.testing.assert_allclose(got, want, rtol=0, atol=2e-15 * max(1.0, np.abs(want).max()))
 
@@ -115,7 +116,7 @@ def test_centred_field_rounds_relative_to_the_distance_from_l4(scale):
     worst = 0.0
     for _ in range(20):
         d = rng.normal(size=6) * scale
-        got = ex.evaluate(f, d, {"mass_ratio": MU})[3:]
+        got = calc.evaluate(f, d, {"mass_ratio": MU})[3:]
         want = _mp_acceleration(d, MU)
         worst = max(worst, np.abs(got - want).max() / np.abs(want).max())
     assert worst < 8e-16, worst
@@ -143,12 +144,12 @@ def _sympy_jacobian(spatial):
 def test_jacobian_matches_sympy(spatial):
     f = cr3bp_centred(spatial)
     n = len(f)
-    jac = ex.jacobian(f, n)
+    jac = calc.jacobian(f, n)
     flat = [e for row in jac for e in row]
     sym = _sympy_jacobian(spatial)
     rng = np.random.default_rng(3)
     for state in _states(spatial, False, rng):
-        got = ex.evaluate(flat, _centred(state, MU), {"mass_ratio": MU}).reshape(n, n)
+        got = calc.evaluate(flat, _centred(state, MU), {"mass_ratio": MU}).reshape(n, n)
         with mp.workdps(40):
             want = np.array(sym([mp.mpf(v) for v in state], mp.mpf(MU)).tolist(), dtype=float)
         np.testing.assert_allclose(got, want, rtol=0, atol=4e-15 * np.abs(want).max())
@@ -165,24 +166,24 @@ def test_diff_matches_central_differences():
     assert exprs[-1].op == "dot" and exprs[-1].value == (1, -1, -1)  # signs pulled out
     for e in exprs:
         for v in range(2):
-            d = ex.evaluate([ex.diff(e, v)], p0)[0]
+            d = calc.evaluate([calc.diff(e, v)], p0)[0]
             h = 1e-6
             e1, e2 = np.eye(2)[v] * h, np.eye(2)[v] * 2 * h
             # fourth-order central difference: truncation ~h^4, rounding ~1e-16 / h
-            fd = (8 * (ex.evaluate([e], p0 + e1)[0] - ex.evaluate([e], p0 - e1)[0])
-                  - (ex.evaluate([e], p0 + e2)[0] - ex.evaluate([e], p0 - e2)[0])) / (12 * h)
+            fd = (8 * (calc.evaluate([e], p0 + e1)[0] - calc.evaluate([e], p0 - e1)[0])
+                  - (calc.evaluate([e], p0 + e2)[0] - calc.evaluate([e], p0 - e2)[0])) / (12 * h)
             assert abs(d - fd) < 1e-9 * max(1.0, abs(d)), (ex.to_string(e), v, d, fd)
 
 
 def test_variational_equations_are_j_times_phi():
     f = cr3bp_centred(False)
-    v = ex.variational(f)
+    v = calc.variational(f)
     assert len(v) == 20 and v[:4] == f
     # d/dt Phi[2][3] (= d ax / d vy row times Phi) at Phi = identity is J[2][3] = 2
     d = np.concatenate([[0.1, -0.05, 0.1, -0.2], np.eye(4).ravel()])
-    got = ex.evaluate(v, d, {"mass_ratio": MU})
-    jac = np.array([[float(ex.evaluate([e], d[:4], {"mass_ratio": MU})[0]) for e in row]
-                    for row in ex.jacobian(f, 4)])
+    got = calc.evaluate(v, d, {"mass_ratio": MU})
+    jac = np.array([[float(calc.evaluate([e], d[:4], {"mass_ratio": MU})[0]) for e in row]
+                    for row in calc.jacobian(f, 4)])
     np.testing.assert_array_equal(got[4:].reshape(4, 4), jac)
     assert jac[2, 3] == 2.0 and jac[3, 2] == -2.0 and jac[0, 2] == 1.0
     assert math.isclose(jac[2, 0], reference.hessian([0.1 + 0.5 - MU, -0.05 + S3_HI], MU)[0, 0],
@@ -199,10 +200,10 @@ def test_forces_near_a_primary_keep_their_accuracy(primary, r):
     for angle in np.linspace(0.1, 6.0, 9):
         d = np.array([cx + r * math.cos(angle) - (0.5 - mu), r * math.sin(angle) - S3_HI,
                       0.2 * r, 0.1, 0.2, 0.0])
-        got = ex.evaluate(cr3bp_centred(True), d, {"mass_ratio": mu})[3:]
+        got = calc.evaluate(cr3bp_centred(True), d, {"mass_ratio": mu})[3:]
         want = _mp_acceleration(d, mu)
         worst = max(worst, np.abs(got - want).max() / np.abs(want).max())
-        e = np.array([ex.powm1_value(1.7320508075688772 * d[1] + d[:3] @ d[:3] + sg * d[0],
+        e = np.array([calc.powm1_value(1.7320508075688772 * d[1] + d[:3] @ d[:3] + sg * d[0],
                                      (d[0] + sg * 0.5) ** 2 + (d[1] + S3_HI) ** 2 + d[2] ** 2,
                                      -1.5) for sg in (1.0, -1.0)]) * [1 - mu, mu]
         split = 2 * d[4] - (e.sum() * d[0] + 0.5 * (e[0] - e[1]))
