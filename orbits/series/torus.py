@@ -46,7 +46,8 @@ from .expansion import force_expansion
 from .graded import graded_basis
 from .torus_lindstedt import (fourier_terms, frequency_series, torsion_matrix,
                               torus_lindstedt)
-from .torus_relations import MasterSet, SmallDivisor, build_torus_relations, max_order
+from .small_divisors import SmallDivisor
+from .torus_relations import MasterSet, build_torus_relations, max_order
 from .verdict import DEFECT_FAILURE, DEFECT_WARNING
 
 __all__ = ["TorusModel", "TorusState", "build_torus_model"]

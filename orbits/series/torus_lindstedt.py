@@ -50,7 +50,8 @@ import numpy as np
 from ..plumbing.checks import check_integer
 from ..plumbing.errors import NumericalFailure
 from .graded import PowerTable, graded_basis
-from .torus_relations import AMPLITUDE_COORDINATE, DivisorLog, ForceCoefficients
+from .small_divisors import DivisorLog
+from .torus_relations import AMPLITUDE_COORDINATE, ForceCoefficients
 
 
 @dataclass(frozen=True)
