@@ -42,6 +42,7 @@ import threading
 
 import numpy as np
 
+from ..core.registries import load_registries
 from ..plumbing.streams import deliver_swallowed_interrupts
 
 #: The signals that stop a running kernel: those asking the process to stop (others that
@@ -79,6 +80,7 @@ def _install():
     """Make the wakeup descriptor a pipe read by the watcher, unless one is installed already
     (tried once per process, from the main thread)."""
     global _ready, _pipe
+    load_registries()  # before the first kernel call, whose Ctrl-C would break numba
     _ready = True
     deliver_swallowed_interrupts()
     try:

@@ -41,6 +41,7 @@ from ..model import cr3bp
 from ..model.problem import CR3BP
 from ..plumbing.checks import check_finite, check_integer, check_number
 from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
+from ..core.registries import load_registries
 from ..plumbing.results import Result, array_field, issue_warnings
 from .expansion import force_expansion
 from .graded import graded_basis
@@ -347,6 +348,7 @@ def build_torus_model(mass_ratio, modes, order=9):
             f"order must be an integer >= 1 and <= {top} for the modes "
             f"{', '.join(masters.modes)} (the tables of the compositions grow with the number "
             f"of monomials of {2 * len(masters.modes)} variables), got {order}")
+    load_registries()  # before the first kernel call, whose Ctrl-C would break numba
     expansion = force_expansion(mu, order, "tangential", masters.dimension)
     relations = build_torus_relations(expansion, masters.modes, order)
     series = torus_lindstedt(relations, order)

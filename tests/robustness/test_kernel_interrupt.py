@@ -111,6 +111,10 @@ API_RUN = textwrap.dedent("""
     state = np.array([0.49785, 0.8660254037844386, 0.0, 0.0])
     mu = 0.012150585609624
     long = dict(max_steps=10**9)
+    # the same calls, short: numba's registries and the kernels load before "running"
+    integrate.propagate(state, 1.0, mu, method=method)
+    integrate.propagate_batch(np.tile(state, (4, 1)), 1.0, mu, method=method, workers=2)
+    integrate.propagate_to_event(state, mu, "y", state[1], max_time=10.0)
     print("running", flush=True)
     try:
         if kind == "propagate":
@@ -145,3 +149,55 @@ def test_ctrl_c_raises_keyboard_interrupt_from_a_long_propagation_at_once(kind, 
     sent = _signal_when_busy(proc, signal.SIGINT, cpu=0.3, after_line="running")
     status, out, err = _ended(proc, sent)
     assert (status, out, err) == (3, "KeyboardInterrupt True 0\n", "")
+
+
+MIDWAY_RUN = textwrap.dedent("""
+    import signal
+    import sys
+    import numpy as np
+    from orbits import build_model, build_torus_model, integrate
+
+    def ctrl_c_midway(frame, event, arg):
+        # SIGINT to this process once numba's unicode implementation, imported during its
+        # registry load, has run past its first registrations (line 300 of its module)
+        name = frame.f_code.co_filename
+        if not (name.endswith("unicode.py") and "numba" in name):
+            return None
+        if event == "line" and frame.f_lineno > 300:
+            sys.settrace(None)
+            signal.raise_signal(signal.SIGINT)
+            return None
+        return ctrl_c_midway
+
+    state = np.array([0.49785, 0.8660254037844386, 0.0, 0.0])
+    mu = 0.012150585609624
+    first = {"propagate": lambda: integrate.propagate(state, 1.0, mu),
+             "build_model": lambda: build_model(mu, "long", 3),
+             "build_torus_model": lambda: build_torus_model(mu, ("long", "vertical"), 3)}
+    sys.settrace(ctrl_c_midway)
+    try:
+        first[sys.argv[1]]()
+        print("not interrupted")
+    except KeyboardInterrupt:
+        print("KeyboardInterrupt")
+    sys.settrace(None)
+    print(integrate.propagate(state, 1.0, mu).steps, build_model(mu, "short", 3).order)
+""")
+
+
+@pytest.mark.parametrize("entry", [
+    "propagate",
+    pytest.param("build_model", marks=pytest.mark.slow),
+    pytest.param("build_torus_model", marks=pytest.mark.slow),
+])
+def test_ctrl_c_while_numba_loads_its_registries_leaves_numba_whole(entry):
+    """Ctrl-C half-way through numba's first registry load (the first kernel call of a
+    process): KeyboardInterrupt comes out of the call once the load is done, and the next
+    propagation and series build in the same process work (an interrupted load would make
+    every later kernel call fail with "duplicate registration")."""
+    done = subprocess.run([sys.executable, "-c", MIDWAY_RUN, entry], env=environment(),
+                          capture_output=True, text=True, timeout=120)
+    assert (done.returncode, done.stderr) == (0, ""), done.stderr[-2000:]
+    interrupted, after = done.stdout.splitlines()
+    steps, order = after.split()
+    assert interrupted == "KeyboardInterrupt" and int(steps) > 0 and int(order) == 3
