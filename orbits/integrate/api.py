@@ -25,6 +25,7 @@ from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
 
 #: States per call of the Taylor batch's lane kernels: the host's SIMD width in doubles.
 LANES = simd_width()
+_SUCCESS_MESSAGE = STATUS_MESSAGES[SUCCESS]
 
 
 class _CompileNotice(_numba_event.Listener):
@@ -54,14 +55,27 @@ def _model(mu, width):
     return model, stm, taylor_kernels.parameter_vector(model), model.taylor_origin(stm)
 
 
+#: (mu, width, method, rtol, atol) -> the arguments of :func:`_field_arguments` (a dict
+#: lookup: building them again costs most of a microsecond, a visible part of a short run).
+_FIELDS = {}
+
+
 def _field_arguments(mu, width, method, rtol, atol):
     """The generated field for the kernels of :mod:`orbits.core.kernels`: ``(kernels, params,
     origin)`` for the Taylor method (the two orders of the tolerance pair), ``(address,
     params, origin)`` of the order-1 kernel for DOP853; compiled on first use."""
-    model, stm, params, origin = _model(mu, width)
-    if method == "taylor":
-        return taylor_kernels.stepper_kernels(model, stm, rtol, atol), params, origin
-    return taylor_kernels.field_kernel(model, stm), params, origin
+    key = (mu, width, method, rtol, atol)
+    out = _FIELDS.get(key)
+    if out is None:
+        model, stm, params, origin = _model(mu, width)
+        if method == "taylor":
+            kernel = taylor_kernels.stepper_kernels(model, stm, rtol, atol)
+        else:
+            kernel = taylor_kernels.field_kernel(model, stm)
+        if len(_FIELDS) >= 1024:  # a sweep over many mass ratios or tolerances
+            _FIELDS.clear()
+        out = _FIELDS[key] = (kernel, params, origin)
+    return out
 
 
 @functools.lru_cache(maxsize=64)
@@ -115,12 +129,13 @@ def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, 
     if t_eval is not None:
         traj = samples[:, :n].copy() if stm else samples
         stm_traj = samples[:, n:].reshape(-1, n, n).copy() if stm else None
-    return _propagation(
-        state=y_out[:n].copy() if stm else y_out, time=t_end, steps=steps, rejected=rejected,
-        evaluations=nfev, times=t_eval, trajectory=traj,
-        stm=y_out[n:].reshape(n, n).copy() if stm else None, stm_trajectory=stm_traj,
-        status=SUCCESS, message=STATUS_MESSAGES[SUCCESS] + note, error_estimate=err, rtol=rtol,
-        atol=atol, method=method, order=order, displacement=move)
+    return _propagation({
+        "state": y_out[:n].copy() if stm else y_out, "time": t_end, "steps": steps,
+        "rejected": rejected, "evaluations": nfev, "times": t_eval, "trajectory": traj,
+        "stm": y_out[n:].reshape(n, n).copy() if stm else None, "stm_trajectory": stm_traj,
+        "status": SUCCESS, "message": _SUCCESS_MESSAGE + note,
+        "error_estimate": err, "rtol": rtol, "atol": atol, "method": method, "order": order,
+        "displacement": move})
 
 
 def propagate(state, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, times=None,

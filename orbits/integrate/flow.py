@@ -78,7 +78,7 @@ def _scipy_flow(model, x0, duration, rtol, atol, stm, times):
         end = sol.y[:, -1]
         samples = sol.sol(times).T if times is not None else None
         steps, evaluations = int(sol.t.size - 1), int(sol.nfev)
-    return _propagation(
+    return _propagation(dict(
         state=end[:n].copy(), time=duration, steps=steps, rejected=0, evaluations=evaluations,
         times=times, trajectory=None if samples is None else samples[:, :n].copy(),
         stm=end[n:].reshape(n, n).copy() if stm else None,
@@ -86,4 +86,4 @@ def _scipy_flow(model, x0, duration, rtol, atol, stm, times):
         samples[:, n:].reshape(-1, n, n).copy(),
         status=SUCCESS, message=STATUS_MESSAGES[SUCCESS], error_estimate=None,
         rtol=max(rtol, RTOL_FLOOR), atol=atol, method="DOP853", order=0,
-        displacement=end[:n] - x0)
+        displacement=end[:n] - x0))

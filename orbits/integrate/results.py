@@ -165,10 +165,10 @@ class Crossings(Result):
     direction: int
 
 
-def _propagation(**fields):
-    """A :class:`Propagation` from its fields, without the dataclass's generated ``__init__``
-    (which costs several microseconds for 17 fields, a visible part of a short run); every
-    field must be given."""
+def _propagation(fields):
+    """A :class:`Propagation` from the dict of its fields, without the dataclass's generated
+    ``__init__`` (several microseconds for 17 fields, a visible part of a short run; keywords
+    would cost half a microsecond more); every field must be given."""
     obj = object.__new__(Propagation)
     obj.__dict__.update(fields)
     return obj
