@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import JIT, distance2_min, field
+from .fields import INNER, distance2_min, field
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 
 # DOP853 coefficients (Hairer's DOP853 Fortran code; the same numbers as scipy's
@@ -128,7 +128,7 @@ _MAX_FACTOR = 10.0
 _ERROR_EXPONENT = -1.0 / 8.0  # -1 / (error estimator order 7 + 1)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _rms_scaled(v, scale):
     acc = 0.0
     for i in range(v.shape[0]):
@@ -153,7 +153,7 @@ for _s in range(16):
 _I1, _I12, _I13, _I16 = (np.int64(v) for v in (1, 12, 13, 16))
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _stages(K, y, h, field_args, work, first, last):
     """Stages ``first..last - 1``: ``K[s] = f(y + h sum_j A[s, j] K[j])`` over the nonzero
     ``A[s, j]`` (1..11 make the step, 13..15 the dense output)."""
@@ -170,7 +170,7 @@ def _stages(K, y, h, field_args, work, first, last):
 # ---------------------------------------------------------------------------------------------
 # The integrator kernel
 # ---------------------------------------------------------------------------------------------
-@njit(**JIT)
+@njit(**INNER)
 def dop853(field_args, npos, y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out,
            samples, abort):
     """Integrate from t = 0 to ``t_end`` (either sign); see the module docstring.

@@ -15,9 +15,12 @@ from .generated.llvm import _call_address as call_address
 # numba options for every kernel: cached, IEEE arithmetic (no fastmath), and numpy's error
 # model so that a division by zero gives inf (caught by the guards) instead of an exception.
 JIT = dict(cache=True, fastmath=False, error_model="numpy")
+#: ... and for a kernel that only compiled code calls: no Python or C wrapper to generate
+#: (each costs a tenth of a second or more of a first compile).
+INNER = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def distance2_min(y, mu, npos):
     """Squared distance of the position (first ``npos`` = 2 or 3 entries) to the nearer primary."""
     s = y[1] * y[1]
@@ -28,13 +31,13 @@ def distance2_min(y, mu, npos):
     return min(d1, d2)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def positions(n):
     """Number of position components of a CR3BP vector of length n (2 planar, 3 spatial)."""
     return 2 if n == 4 or n == 20 else 3
 
 
-@njit(**JIT)
+@njit(**INNER)
 def coefficients(X, p, args):
     """The Taylor stepper's field: columns 1..p of ``X`` by the generated kernel of order p,
     ``args = (kernels, params)`` with ``kernels`` int64 ``[address at order p_a, p_a, address
@@ -43,7 +46,7 @@ def coefficients(X, p, args):
     call_address(kernels[0] if p == kernels[1] else kernels[2], X, params)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def field(y, args, out):
     """DOP853's field: ``out = f(y)`` by the order-1 kernel at the centred state ``y -
     origin``, ``args = (address, params, X, origin)`` with ``X`` scratch of shape (n, 2)."""

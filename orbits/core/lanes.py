@@ -19,14 +19,14 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import JIT, call_address, distance2_min, positions
+from .fields import INNER, call_address, distance2_min, positions
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 from .taylor import _shift_out, _two_sum, radius
 
 _EPS = 2.220446049250313e-16
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _distance2(y, comp, origin, pos, mu, npos, lane):
     """Squared distance to the nearer primary of lane ``lane``'s position."""
     for i in range(npos):
@@ -34,7 +34,7 @@ def _distance2(y, comp, origin, pos, mu, npos, lane):
     return distance2_min(pos, mu, npos)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def taylor_lanes(y0s, t_ends, mu, rtol, atol, max_steps, min_radius, y_outs, stats, t_out,
                  err_out, kernels, params, origin, abort):
     """Integrate every row of ``y0s`` from t = 0 to ``t_ends[row]`` (see the module notes).

@@ -56,7 +56,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .fields import JIT, coefficients, distance2_min
+from .fields import INNER, JIT, coefficients, distance2_min
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
 
 _EPS = 2.220446049250313e-16
@@ -68,7 +68,7 @@ def order_for(tol):
     return max(2, int(math.ceil(-math.log(tol) / 2.0 + 1.0)))
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _increment(X, i, p, tau):
     """sum_{k=1..p} X[i, k] tau^k (Horner)."""
     acc = X[i, p]
@@ -77,7 +77,7 @@ def _increment(X, i, p, tau):
     return acc * tau
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _poly_and_slope(X, c, p, tau):
     """Value increment and time derivative of row c of the step polynomial at tau."""
     v = X[c, p]
@@ -88,7 +88,7 @@ def _poly_and_slope(X, c, p, tau):
     return v - X[c, 0], d
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _locate(X, c, p, h, g0, g1, offset):
     """Root in (0, h] of ``g(tau) = offset + increment_c(tau)`` with g(0) = g0, g(h) = g1 of
     opposite signs (or g1 = 0): Newton steps in s = tau / h, kept inside a shrinking bracket."""
@@ -117,14 +117,14 @@ def _locate(X, c, p, h, g0, g1, offset):
     return s * h
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _two_sum(a, b):
     s = a + b
     bb = s - a
     return s, (a - (s - bb)) + (b - bb)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _step_size(X, n, p, scale, factor):
     """Jorba-Zou step ``(h, rho, |X[:, p]|)`` from the last two coefficients, ``h = rho
     factor`` (``factor = exp(-2 - 0.7 / (p - 1))``); the norm is NaN or inf when a coefficient
@@ -144,7 +144,7 @@ def _step_size(X, n, p, scale, factor):
     return rho * factor, rho, n2
 
 
-@njit(**JIT)
+@njit(**INNER)
 def radius(n1, n2, scale, p):
     """The Jorba-Zou radius ``min((scale / n1)^(1/(p-1)), (scale / n2)^(1/p))`` from the
     norms of the last two coefficients (through logarithms: two logs and one exp instead of
@@ -157,7 +157,7 @@ def radius(n1, n2, scale, p):
     return math.exp(log_rho)
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _crossing(X, y, comp, p, h, direction, t, ct, c, value, value_lo, want, ev_t, ev_y, k):
     """Record in row k of ``ev_t`` / ``ev_y`` a kept crossing of ``y[c] = value + value_lo``
     (a double-double, like ``y + comp``) inside the step (sign change between its ends,
@@ -175,7 +175,7 @@ def _crossing(X, y, comp, p, h, direction, t, ct, c, value, value_lo, want, ev_t
     return True
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _shift_out(hi, lo, origin, i):
     """``origin[:, i] + (hi + lo)`` rounded once (the coordinate of the field back to the
     caller's; ``|hi + lo|`` small against the origin, so TwoSum keeps its low part)."""
@@ -336,7 +336,7 @@ def taylor(field_args, npos, origin, y0, t_end, mu, rtol, atol, times, max_steps
     return status, t, steps, err, isample, n_events, order_used
 
 
-@njit(**JIT)
+@njit(**INNER)
 def _distance2(y, comp, origin, pos, mu, npos):
     """Squared distance to the nearer primary of the caller's position origin + y + comp."""
     for i in range(npos):

@@ -181,7 +181,7 @@ def lindstedt_series(coefficients, frequency, order, compose=()):
     return series, [(ecos[e], esin[e]) for e in range(len(compose))]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
 def _pair(zp, p, q, k, out):
     """out = order-k coefficient of z^p conj(z)^q from the eps series zp[p, l] = [z^p]_l."""
     m = out.shape[0]
@@ -193,7 +193,7 @@ def _pair(zp, p, q, k, out):
             out[s] += zp[p, ell, s] * complex(b.real, -b.imag)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
 def _compose(c, zp, k, lowest, acc, out):
     """out = order-k coefficient of sum_{n >= lowest} c[n, p] z^p conj(z)^(n-p) (real)."""
     out[:] = 0.0
@@ -208,7 +208,7 @@ def _compose(c, zp, k, lowest, acc, out):
                 out[s] += weight * (c[n, p] * acc[s]).real
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
 def _analyse(f, ct, st, top, cos_out, sin_out):
     """Fourier coefficients 0..top of samples f: cos_out[0] is the mean."""
     m = f.shape[0]
