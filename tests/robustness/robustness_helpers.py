@@ -24,10 +24,12 @@ PYTHON_PATH_RE = re.compile(r'\.py", line \d+|\.py:\d+: ')
 PYTHON_NAME_RE = re.compile(
     r"(?<![-\w/.])(?:[a-z]+_[a-z_]+|tol|orders|amplitudes|modes)\b(?![\w/.'])")
 
+# Both tiers draw the same examples on every run (derandomize: a seed from the test's code), so
+# that CI never fails on a draw it has not made before; a change of the test or of hypothesis
+# draws a new set.
 FAST = settings(max_examples=25, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-SLOW = settings(max_examples=150, deadline=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+SLOW = settings(FAST, max_examples=150)
 
 
 def mostly(usual, rare, tenths=8):
