@@ -4,8 +4,9 @@ Frame and units: synodic, nondimensional (primary distance 1, mean motion 1, tot
 centred on L4: the state is ``d = X - X_L4`` with ``X_L4 = (1/2 - mu, sqrt(3)/2, 0)`` for the
 position and the velocities unchanged; planar ``(dx, dy, vx, vy)``, spatial
 ``(dx, dy, dz, vx, vy, vz)``; the parameter ``mass_ratio`` is mu.  These are the equations of
-:mod:`orbits.core.series` written once as data, in the same rounding-careful form (its module
-notes derive it):
+the hand-written Taylor recurrences (kept as the tests' reference,
+``tests/reference/taylor_recurrences.py``) written once as data, in the same rounding-careful
+form (that module's notes derive it):
 
 * offsets primary-to-body ``D1 = 1/2 + dx``, ``D2 = dx - 1/2``, ``Y = (dy + s_hi) + s_lo``
   (``sqrt(3)/2 = s_hi + s_lo`` a double-double), ``Z = dz``;
@@ -16,13 +17,13 @@ notes derive it):
 * ``ax = 2 vy - fx``, ``ay = -2 vx - fy``, ``az = -dz - E dz`` with the forces
   ``fx = E1 D1 + E2 D2`` and ``fy = E Y`` as ``offset_sum`` (the offsets' zeroth coefficients
   ``1/2 + dx``, ``dx - 1/2``, ``sqrt(3)/2 + dy`` formed as double-doubles).  That is one form
-  accurate both near L4 and near a primary, where :mod:`orbits.core.series` switches between
+  accurate both near L4 and near a primary, where the hand-written recurrences switch between
   two (near L4 the offsets' rounding, ~5e-17 and the same at every evaluation, would bias the
   tiny net acceleration of a long-period orbit; within ``r^2 <= 1/2`` of a primary the split
   form ``E dx + (E1 - E2) / 2`` cancels), and past the zeroth coefficient it costs one Cauchy
   product per component, as the split form does.  ``u_i`` is used by ``powm1`` only where
   ``s_i <= -1/2`` and for the higher coefficients of ``r_i^2`` (sums of the offsets'
-  squares, as in series.py).
+  squares, as in the hand-written recurrences).
 
 The variational equations come from :func:`orbits.model.expression_calculus.variational` on the same
 graph.

@@ -16,12 +16,8 @@ from numba import njit
 from reference import taylor_recurrences as series
 from orbits.core.generated import cache
 from orbits.core.generated import llvm as gl
-from orbits.core.generated.decomposition import (
-    decompose,
-    fma,
-    program,
-    taylor_coefficients,
-)
+from orbits.core.generated.decomposition import decompose, program
+from orbits.core.generated.reference import fma, taylor_coefficients
 from orbits.model.equations import S3_HI, cr3bp_centred
 
 MU = 0.012150585609624

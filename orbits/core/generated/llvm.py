@@ -10,15 +10,15 @@ coefficient table (sums of one order over the same range fused, up to 8 per loop
 operations in the same order, so the same bits, in code that does not grow with the order.
 No fast-math flags and no contraction beyond the program's own fused multiply-adds
 (``llvm.fma``, always fused): every IEEE operation is the reference evaluator's, so the
-coefficients are bit-identical to :func:`~orbits.core.generated.decomposition.run_program`.
+coefficients are bit-identical to :func:`~orbits.core.generated.reference.run_program`.
 
 Signature of the generated function (C ABI)::
 
     void f(double *X, const double *P)
 
-* w = 1: ``X`` is the C-contiguous ``(n, c)`` array of :mod:`orbits.core.series`, ``c >= p +
-  1`` columns fixed at build time (``X[:, 0]`` the state, columns 1..p filled, the rest left
-  alone), ``P`` the ``(n_params,)`` parameters;
+* w = 1: ``X`` is the C-contiguous ``(n, c)`` array of the coefficients (``X[i, k] = x_i^(k) /
+  k!``), ``c >= p + 1`` columns fixed at build time (``X[:, 0]`` the state, columns 1..p
+  filled, the rest left alone), ``P`` the ``(n_params,)`` parameters;
 * w > 1: ``X`` is C-contiguous ``(n, c, w)`` (lane innermost, so each coefficient is one
   vector load or store), ``P`` is ``(n_params, w)``.
 
