@@ -37,14 +37,6 @@ def positions(n):
     return 2 if n == 4 or n == 20 else 3
 
 
-@njit(**INNER)
-def coefficients(X, p, args):
-    """The Taylor stepper's field: columns 1..p of ``X`` by the generated kernel of order p,
-    ``args = (kernels, params)`` with ``kernels`` int64 ``[address at order p_a, p_a, address
-    at order p_b, p_b]`` (:func:`orbits.core.generated.taylor_kernels.stepper_kernels`)."""
-    kernels, params = args
-    call_address(kernels[0] if p == kernels[1] else kernels[2], X, params)
-
 
 @njit(**INNER)
 def field(y, args, out):

@@ -3,7 +3,7 @@
 The rows of a batch are taken in groups of ``w`` (the lane width of the generated kernel,
 :func:`orbits.core.generated.llvm.simd_width`), and one call of the lane kernel gives the Taylor
 coefficients of all ``w`` states at once (``X`` of shape ``(n, p + 1, w)``, the lane
-innermost).  Everything else is the single-state stepper of :mod:`orbits.core.taylor`, lane by
+innermost).  Everything else is the single-state method of :mod:`orbits.core.taylor`, lane by
 lane: the L4-centred coordinates and the compensated sums of state and time, the Jorba-Zou
 step from the lane's own last two coefficients, the last step clamped to the lane's end, the
 collision guard and the error estimate.  One order serves the group at each step: the larger

@@ -41,9 +41,11 @@ import llvmlite
 import llvmlite.binding as llvm
 from llvmlite import ir
 from numba import njit, types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from . import cache
+from . import stepper
 from .ir import emit_ir
 
 _LOCK = threading.Lock()
@@ -162,7 +164,7 @@ def _generator_digest():
     """Digest of the code generator's sources (a change of the generated code is a new key)."""
     here = os.path.dirname(os.path.abspath(__file__))
     h = hashlib.sha256()
-    for name in ("decomposition.py", "ir.py", "llvm.py"):
+    for name in ("decomposition.py", "ir.py", "llvm.py", "stepper.py"):
         with open(os.path.join(here, name), "rb") as f:
             h.update(f.read())
     return h.hexdigest()
@@ -216,6 +218,29 @@ def build(dec, p, width=1, columns=None, looped=False, stream=None):
     return kernel
 
 
+def build_stepper(stream=None):
+    """The address of the generated Taylor stepper (:mod:`.stepper`) for the host: from this
+    process's table, else from the disk cache, else compiled (one line on stderr) and cached."""
+    host = _host()
+    key = cache.digest("stepper", host["cpu"], host["features"], host["triple"],
+                       llvmlite.__version__, _FORMAT)
+    address = _LOADED.get(key)
+    if address is not None:
+        return address
+    obj = cache.load(key)
+    if obj is None:
+        announce_compile(stream)
+        mod = llvm.parse_assembly(stepper.emit_ir())
+        mod.triple = host["triple"]
+        mod.data_layout = str(host["tm"].target_data)
+        mod.verify()
+        _optimise(mod, host["tm"], 1)
+        obj = host["tm"].emit_object(mod)
+        cache.store(key, obj)
+    address = _LOADED[key] = _load(obj, stepper.NAME)
+    return address
+
+
 def announce_compile(stream=None):
     """Say once per process, on stderr, that the integrator kernels are being compiled (by
     numba or here): the first use of a fresh install waits for it."""
@@ -255,3 +280,28 @@ def call(address, X, P):
     _call_address(address, X, P)
 
 
+
+
+@intrinsic
+def call_stepper(typingctx, address, args):
+    """Call ``int64 f(...)`` at ``address`` with the tuple ``args``: arrays as their data
+    pointers, integers as int64, floats as double (the C signature of :mod:`.stepper`)."""
+    sig = types.int64(types.intp, args)
+
+    def codegen(context, builder, signature, llargs):
+        addr, tup = llargs
+        tys = signature.args[1].types
+        values = cgutils.unpack_tuple(builder, tup, len(tys))
+        cargs = []
+        for ty, v in zip(tys, values):
+            if isinstance(ty, types.Array):
+                cargs.append(context.make_array(ty)(context, builder, v).data)
+            elif isinstance(ty, types.Integer):
+                cargs.append(context.cast(builder, v, ty, types.int64))
+            else:
+                cargs.append(context.cast(builder, v, ty, types.float64))
+        fnty = ir.FunctionType(ir.IntType(64), [a.type for a in cargs])
+        fn = builder.inttoptr(addr, fnty.as_pointer())
+        return builder.call(fn, cargs)
+
+    return sig, codegen
