@@ -234,7 +234,7 @@ def build_stepper(stream=None):
         mod.triple = host["triple"]
         mod.data_layout = str(host["tm"].target_data)
         mod.verify()
-        _optimise(mod, host["tm"], 1)
+        _optimise(mod, host["tm"], 1, looped=True)  # no unrolling: n is an argument
         obj = host["tm"].emit_object(mod)
         cache.store(key, obj)
     address = _LOADED[key] = _load(obj, stepper.NAME)
