@@ -6,15 +6,18 @@ process with their timing rounds interleaved.  Run by hand::
 On a shared machine the speed drifts over seconds by more than a 10-30% change, so two
 separate benchmark runs cannot resolve one; here each round of one version is followed by a
 round of the other and the best of 25 rounds of about 0.05 s is kept for each
-(``paired_times`` and ``kernel_call`` of bench_integrate).  The revision's ``orbits/core`` is
-copied into a temporary package (its numba kernels compile there on first use) and must have
-the working tree's ``kernels.taylor_run`` signature.  Cases: one period of the Earth-Moon
+(``paired_times`` and ``kernel_call`` of bench_integrate).  The revision's ``orbits`` package is
+copied into a temporary directory under another name, its absolute imports of ``orbits``
+renamed (its kernels compile there on first use); its Taylor run is called as
+``kernel_call`` calls that revision's (the generated stepper, or the numba ``taylor_run``),
+on the working tree's generated field.  Cases: one period of the Earth-Moon
 order-15 series orbits (long eps = 0.05, short eps = 0.1) at three tolerances, the state alone
 and with the STM; the kernel is called directly (no Python validation or result object).
 """
 
 import importlib
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -27,19 +30,23 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 
 
 def core_at(revision, where):
-    """Import ``orbits/core`` as it was at ``revision`` as a package in ``where``."""
-    name = "core_" + "".join(c for c in revision if c.isalnum())
-    files = subprocess.run(["git", "-C", ROOT, "ls-tree", "--name-only", revision,
-                            "orbits/core/"], check=True, capture_output=True, text=True)
-    os.makedirs(os.path.join(where, name))
+    """Import ``orbits/core`` as it was at ``revision``, from a copy of that revision's
+    ``orbits`` package in ``where`` named ``orbits_<revision>``."""
+    name = "orbits_" + "".join(c for c in revision if c.isalnum())
+    files = subprocess.run(["git", "-C", ROOT, "ls-tree", "-r", "--name-only", revision,
+                            "orbits/"], check=True, capture_output=True, text=True)
     for path in files.stdout.split():
-        if path.endswith(".py"):
-            text = subprocess.run(["git", "-C", ROOT, "show", f"{revision}:{path}"],
-                                  check=True, capture_output=True, text=True).stdout
-            with open(os.path.join(where, name, os.path.basename(path)), "w") as f:
-                f.write(text)
+        if not path.endswith(".py"):
+            continue
+        text = subprocess.run(["git", "-C", ROOT, "show", f"{revision}:{path}"],
+                              check=True, capture_output=True, text=True).stdout
+        text = re.sub(r"\b(from|import) orbits\b", rf"\1 {name}", text)
+        target = os.path.join(where, name, os.path.relpath(path, "orbits"))
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        with open(target, "w") as f:
+            f.write(text)
     sys.path.insert(0, where)
-    return importlib.import_module(name + ".kernels")
+    return importlib.import_module(name + ".core")
 
 
 def main():
@@ -54,7 +61,7 @@ def main():
             for stm in (False, True):
                 y0 = np.concatenate([state, np.eye(4).ravel()]) if stm else state
                 for tol in (1e-11, 1e-13, 1e-15):
-                    a = kernel_call(y0, period, tol, kern=old)
+                    a = kernel_call(y0, period, tol, core=old)
                     b = kernel_call(y0, period, tol)
                     steps_a, steps_b = a()[2], b()[2]
                     t_a, t_b = paired_times([a, b], repeat=25)

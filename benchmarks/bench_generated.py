@@ -25,6 +25,7 @@ import time
 import numpy as np
 from numba import njit
 
+from orbits.core import fields
 from orbits.core.generated import llvm as gl
 from orbits.core.generated.decomposition import decompose
 from orbits.core.taylor import order_for
@@ -48,7 +49,7 @@ def _loop_series(X, W, p, mu, n):
 @njit(cache=False)
 def _loop_generated(address, X, P, n):
     for _ in range(n):
-        gl.call(address, X, P)
+        fields.call(address, X, P)
 
 
 def _best(f, *args):

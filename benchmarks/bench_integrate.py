@@ -38,10 +38,12 @@ from scipy.integrate import solve_ivp
 
 import orbits
 from orbits.model import cr3bp, systems
-from orbits.core import kernels
+import importlib
+
+import orbits.core
 from orbits.integrate import propagate, propagate_batch, propagate_stm
 from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS
-from orbits.integrate.api import _field_arguments, _usable_cores
+from orbits.integrate.api import _usable_cores
 
 # the hand-written CR3BP kept once in the tests (tests/reference)
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
@@ -85,20 +87,35 @@ def paired_times(funcs, repeat=15):
     return best
 
 
-def kernel_call(state, period, tol, kern=kernels):
-    """Our compiled Taylor kernel (``kern.taylor_run``, by default the package's) called
-    directly with the arguments ``propagate`` passes it: the integration without the Python
-    side (validation, result object)."""
+def kernel_call(state, period, tol, core=orbits.core):
+    """The compiled Taylor run of ``core`` (an ``orbits.core`` package, by default the
+    package's) called directly with the arguments ``propagate`` passes it: the integration
+    without the Python side (validation, result object).  A ``core`` with ``single.py`` calls
+    the generated stepper through it; an older one its numba ``kernels.taylor_run``, with the
+    arguments its revision takes."""
     y0 = np.ascontiguousarray(state, dtype=float)
     n = y0.shape[0]
-    y_out, y_move = np.empty(n), np.empty(n)
     no_times, no_rows = np.empty(0), np.empty((0, n))
+    abort = np.zeros(1, dtype=np.int64)
+    package = core.__name__.rsplit(".", 1)[0]
+    fields = getattr(importlib.import_module(package + ".integrate.api"), "_field_arguments",
+                     None)  # the revision's own generated field, where it has one
+    try:
+        single = importlib.import_module(core.__name__ + ".single")
+    except ModuleNotFoundError:
+        single = None
+    if single is not None:
+        field = fields(MU, n, "taylor", tol, tol)
+        return lambda: single.taylor_run(y0, period, MU, tol, tol, DEFAULT_MAX_STEPS,
+                                         DEFAULT_MIN_RADIUS, field, abort)
+    kern = importlib.import_module(core.__name__ + ".kernels")
+    y_out, y_move = np.empty(n), np.empty(n)
     # what a kernel of this revision takes beyond the 17 arguments of the first: the generated
     # field (kernels, parameters, origin) and the abort flag (orbits.integrate.interrupt)
     count = kern.taylor_run.py_func.__code__.co_argcount
-    extra = (np.zeros(1, dtype=np.int64),) if count > 17 else ()
+    extra = (abort,) if count > 17 else ()
     if count > 18:
-        extra = (*_field_arguments(MU, n, "taylor", tol, tol), *extra)
+        extra = (*fields(MU, n, "taylor", tol, tol), *extra)
     return lambda: kern.taylor_run(y0, period, MU, tol, tol, no_times, DEFAULT_MAX_STEPS,
                                    DEFAULT_MIN_RADIUS, y_out, y_move, no_rows, 0, 0.0, 0, 0,
                                    no_times, no_rows, *extra)

@@ -3,14 +3,15 @@ compile options, the number of position components and the distance to the neare
 (the collision guard).
 
 The field is generated from the model's equations (:mod:`orbits.core.generated`) and reaches
-the steppers as addresses at run time (:func:`coefficients` for the Taylor method,
-:func:`field` for DOP853): no first-class function is passed, so every compiled function
-stays cacheable on disk (a dispatcher passed as a value is a per-process object).
+the numba steppers as addresses at run time (:func:`call_address` for the Taylor kernels of
+the lane stepper, :func:`field` for DOP853): no first-class function is passed, so every
+compiled function stays cacheable on disk (a dispatcher passed as a value is a per-process
+object).
 """
 
-from numba import njit
-
-from .generated.llvm import _call_address as call_address
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 # numba options for every kernel: cached, IEEE arithmetic (no fastmath), and numpy's error
 # model so that a division by zero gives inf (caught by the guards) instead of an exception.
@@ -18,6 +19,30 @@ JIT = dict(cache=True, fastmath=False, error_model="numpy")
 #: ... and for a kernel that only compiled code calls: no Python or C wrapper to generate
 #: (each costs a tenth of a second or more of a first compile).
 INNER = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+
+
+@intrinsic
+def call_address(typingctx, address, X, P):
+    """Call ``void f(double *, const double *)`` at ``address`` with the arrays' data."""
+    sig = types.void(types.intp, X, P)
+
+    def codegen(context, builder, signature, args):
+        addr, x, par = args
+        xa = context.make_array(signature.args[1])(context, builder, x)
+        pa = context.make_array(signature.args[2])(context, builder, par)
+        ptr = ir.PointerType(ir.DoubleType())
+        fnty = ir.FunctionType(ir.VoidType(), [ptr, ptr])
+        fn = builder.inttoptr(addr, fnty.as_pointer())
+        builder.call(fn, [builder.bitcast(xa.data, ptr), builder.bitcast(pa.data, ptr)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True)
+def call(address, X, P):
+    """Run the kernel at ``address`` on ``X`` and ``P`` (its layout) from numba code."""
+    call_address(address, X, P)
 
 
 @njit(**INNER)

@@ -1,9 +1,8 @@
-"""Cached entry points: the steppers with a generated field, single run and batch.
+"""Cached numba entry points: DOP853 and the batches, with a generated field (a single Taylor run
+is the generated stepper, called by :mod:`orbits.core.single`).
 
-``taylor_run`` integrates one vector by the generated Taylor stepper
-(:mod:`orbits.core.generated.stepper`: LLVM code compiled once per host, called here through
-its address), ``dop853_run`` by numba's DOP853; ``taylor_batch`` integrates the rows of a 2-D
-array on SIMD lanes, a group of rows at a time (:mod:`orbits.core.lanes`), and
+``dop853_run`` integrates one vector; ``taylor_batch`` integrates the rows of a 2-D array on
+SIMD lanes, a group of rows at a time (:mod:`orbits.core.lanes`), and
 ``dop853_batch`` runs single runs over the rows one after the other (no samples, no events):
 :func:`orbits.integrate.propagate_batch` runs slices of a batch on threads.  (Not ``prange``:
 its parfor lowering adds much compile time to the two batch kernels, and threads over slices
@@ -17,11 +16,9 @@ The field is not compiled here: it is LLVM code generated from the model's equat
 stay cacheable on disk; :mod:`orbits.core.fields`) with the model's parameter vector
 ``params`` and ``origin``, the double-double origin of the equations' coordinates (for the
 CR3BP, L4: :meth:`orbits.model.problem.CR3BP.taylor_origin`).  Taylor: ``kernels`` is int64
-``[address at order p_abs, p_abs, address at order p_rel, p_rel, address of the stepper]``
-(:func:`orbits.core.generated.taylor_kernels.stepper_kernels`); ``taylor_run`` shifts in and
-out around the stepper, every argument is in the caller's (barycentric) coordinates, and it
-also writes ``y_move``, the final minus the initial vector formed in the centred coordinates
-(exact to well below ulp(X) when the closure is small).  DOP853: ``field`` is the address of
+``[address at order p_abs, p_abs, address at order p_rel, p_rel]`` of lane kernels
+(:func:`orbits.core.generated.taylor_kernels.stepper_kernels`), every argument in the
+caller's (barycentric) coordinates.  DOP853: ``field`` is the address of
 the order-1 kernel, evaluated at the centred state.  ``mu`` is for the collision guard.
 
 Calls pass ``np.int64(0)``, not the literal ``0``, to jitted functions: numba compiles a
@@ -38,28 +35,10 @@ from . import fields
 from .dop853 import dop853
 from .fields import JIT
 from .lanes import taylor_lanes
-from .generated.llvm import call_stepper
 
 # every entry point releases the GIL: the batch runs slices on threads, and a single run in
 # the main thread lets the thread that sets ``abort`` run
 _NOGIL = dict(JIT, nogil=True)
-
-
-@njit(**_NOGIL)
-def taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y_move,
-               samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, kernels, params, origin,
-               abort):
-    n = y0.shape[0]
-    columns = max(kernels[1], kernels[3]) + 1
-    X = np.empty((n, columns))
-    work = np.empty(5 * n)
-    out_f = np.empty(2)
-    out_i = np.empty(4, dtype=np.int64)
-    status = call_stepper(kernels[4], (
-        y0, n, t_end, mu, rtol, atol, times, times.shape[0], max_steps, min_radius, y_out,
-        y_move, samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, kernels, params, origin,
-        abort, X, columns, work, fields.positions(n), out_f, out_i))
-    return status, out_f[0], out_i[0], out_f[1], out_i[1], out_i[2], out_i[3]
 
 
 @njit(**_NOGIL)

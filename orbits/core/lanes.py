@@ -21,9 +21,36 @@ from numba import njit
 
 from .fields import INNER, call_address, distance2_min, positions
 from .status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
-from .taylor import _shift_out, _two_sum, radius
 
 _EPS = 2.220446049250313e-16
+
+
+@njit(**INNER)
+def _two_sum(a, b):
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+@njit(**INNER)
+def radius(n1, n2, scale, p):
+    """The Jorba-Zou radius ``min((scale / n1)^(1/(p-1)), (scale / n2)^(1/p))`` from the
+    norms of the last two coefficients (through logarithms: two logs and one exp instead of
+    two pows)."""
+    log_rho = math.inf
+    if n1 > 0.0:
+        log_rho = math.log(scale / n1) / (p - 1)
+    if n2 > 0.0:
+        log_rho = min(log_rho, math.log(scale / n2) / p)
+    return math.exp(log_rho)
+
+
+@njit(**INNER)
+def _shift_out(hi, lo, origin, i):
+    """``origin[:, i] + (hi + lo)`` rounded once (the coordinate of the field back to the
+    caller's; ``|hi + lo|`` small against the origin, so TwoSum keeps its low part)."""
+    s, e = _two_sum(origin[0, i], hi)
+    return s + (e + (lo + origin[1, i]))
 
 
 @njit(**INNER)

@@ -1,8 +1,8 @@
-"""The adaptive-order Taylor method (Jorba & Zou 2005), generic in the field, and the pieces of it
-that the SIMD-lane stepper (:mod:`orbits.core.lanes`) shares.
+"""The adaptive-order Taylor method (Jorba & Zou 2005), generic in the field.
 
 The single-state stepper is generated LLVM code (:mod:`orbits.core.generated.stepper`, one
-function for every model and width, compiled once per host); the lane stepper is numba.
+function for every model and width, compiled once per host, called by
+:mod:`orbits.core.single`); the stepper on SIMD lanes (:mod:`orbits.core.lanes`) is numba.
 
 Method
 ------
@@ -57,39 +57,7 @@ approaches the error can be larger.
 
 import math
 
-from numba import njit
-
-from .fields import INNER
-
 
 def order_for(tol):
     """Jorba-Zou order for a tolerance: ceil(-ln(tol) / 2 + 1), at least 2."""
     return max(2, math.ceil(-math.log(tol) / 2.0 + 1.0))
-
-
-@njit(**INNER)
-def _two_sum(a, b):
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
-
-
-@njit(**INNER)
-def radius(n1, n2, scale, p):
-    """The Jorba-Zou radius ``min((scale / n1)^(1/(p-1)), (scale / n2)^(1/p))`` from the
-    norms of the last two coefficients (through logarithms: two logs and one exp instead of
-    two pows)."""
-    log_rho = math.inf
-    if n1 > 0.0:
-        log_rho = math.log(scale / n1) / (p - 1)
-    if n2 > 0.0:
-        log_rho = min(log_rho, math.log(scale / n2) / p)
-    return math.exp(log_rho)
-
-
-@njit(**INNER)
-def _shift_out(hi, lo, origin, i):
-    """``origin[:, i] + (hi + lo)`` rounded once (the coordinate of the field back to the
-    caller's; ``|hi + lo|`` small against the origin, so TwoSum keeps its low part)."""
-    s, e = _two_sum(origin[0, i], hi)
-    return s + (e + (lo + origin[1, i]))

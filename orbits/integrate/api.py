@@ -1,13 +1,16 @@
-"""The propagation functions: validated calls of the numba kernels of :mod:`orbits.core`."""
+"""The propagation functions: validated calls of the kernels of :mod:`orbits.core`.
+
+A single Taylor propagation calls the generated stepper (:mod:`orbits.core.single`) and needs
+no numba; DOP853 and the batches are numba kernels (:mod:`orbits.core.kernels`), imported on
+their first use (:func:`_numba_kernels`)."""
 
 import functools
 import os
 from concurrent.futures import ThreadPoolExecutor, wait
 
 import numpy as np
-from numba.core import event as _numba_event
 
-from ..core import kernels
+from ..core import single
 from ..core.generated import taylor_kernels
 from ..core.generated.llvm import announce_compile, simd_width
 from ..core.status import INTERRUPTED
@@ -28,22 +31,31 @@ LANES = simd_width()
 _SUCCESS_MESSAGE = STATUS_MESSAGES[SUCCESS]
 
 
-class _CompileNotice(_numba_event.Listener):
-    """The one line on stderr (:func:`orbits.core.generated.llvm.announce_compile`) when a
-    kernel of :mod:`orbits.core` really compiles (numba raises the ``numba:compile`` event
-    only after a cache miss; the generated kernels say it themselves)."""
+@functools.cache
+def _numba_kernels():
+    """:mod:`orbits.core.kernels`, imported on first use: numba's registries loaded with the
+    stopping signals held (:func:`orbits.core.registries.load_registries`), and the one line
+    on stderr (:func:`orbits.core.generated.llvm.announce_compile`) registered for a kernel
+    of :mod:`orbits.core` that really compiles (numba raises the ``numba:compile`` event only
+    after a cache miss; the generated kernels say it themselves)."""
+    from numba.core import event
 
-    def on_start(self, event):
-        disp = event.data.get("dispatcher") if isinstance(event.data, dict) else None
-        module = getattr(getattr(disp, "py_func", None), "__module__", "")
-        if module.startswith("orbits.core"):
-            announce_compile()
+    from ..core import kernels
+    from ..core.registries import load_registries
 
-    def on_end(self, event):
-        pass
+    class CompileNotice(event.Listener):
+        def on_start(self, ev):
+            disp = ev.data.get("dispatcher") if isinstance(ev.data, dict) else None
+            module = getattr(getattr(disp, "py_func", None), "__module__", "")
+            if module.startswith("orbits.core"):
+                announce_compile()
 
+        def on_end(self, ev):
+            pass
 
-_numba_event.register("numba:compile", _CompileNotice())
+    event.register("numba:compile", CompileNotice())
+    load_registries()
+    return kernels
 
 
 @functools.lru_cache(maxsize=64)
@@ -100,17 +112,17 @@ def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, 
     width = y0.shape[0]
     t_arr = _NO_TIMES if t_eval is None else t_eval
     samples = _NO_ROWS[width] if t_eval is None else np.empty((t_eval.shape[0], width))
-    y_out = np.empty(width)
-    y_move = np.empty(width) if method == "taylor" else None
     abort = _flag()
     field = _field_arguments(mu, width, method, rtol, atol)
+    if method != "taylor":
+        y_out = np.empty(width)
+        run = _numba_kernels().dop853_run
     while True:
         if method == "taylor":
-            status, t, steps, err, _, _, order = kernels.taylor_run(
-                y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, y_move, samples,
-                0, 0.0, 0, 0, _NO_TIMES, _NO_ROWS[width], *field, abort)
+            status, t, steps, err, _, _, order, y_out, y_move = single.taylor_run(
+                y0, t_end, mu, rtol, atol, max_steps, min_radius, field, abort, t_eval, samples)
         else:
-            status, t, steps, rejected, nfev, _ = kernels.dop853_run(
+            status, t, steps, rejected, nfev, _ = run(
                 y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, samples, *field,
                 abort)
         if status != INTERRUPTED:
@@ -323,10 +335,11 @@ def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAUL
     err = np.empty(n_rows)
     if n_rows:
         if method == "taylor":  # on SIMD lanes, threads across groups of rows
-            kernel, field = kernels.taylor_batch, _lane_arguments(mu, width, rtol, atol)
+            kernel, field = _numba_kernels().taylor_batch, _lane_arguments(mu, width, rtol, atol)
             threads = min(workers, -(-n_rows // LANES))  # a group of lanes each at least
         else:
-            kernel, field = kernels.dop853_batch, _field_arguments(mu, width, method, rtol, atol)
+            kernel = _numba_kernels().dop853_batch
+            field = _field_arguments(mu, width, method, rtol, atol)
             threads = min(workers, n_rows)
         _run_slices(kernel, threads,
                     (y0s, np.ascontiguousarray(t_ends), y_outs, stats, t_out, err),
@@ -413,15 +426,14 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
     stm = checks.check_flag("stm", stm)
     y0 = _with_identity(x0) if stm else x0
     width = y0.shape[0]
-    y_out = np.empty(width)
     ev_t = np.empty(count)
     ev_y = np.empty((count, width))
     abort = _flag()
     while True:
-        status, t, steps, err, _, found, order = kernels.taylor_run(
-            y0, t_max, mu, rtol, atol, _NO_TIMES, max_steps, min_radius, y_out, np.empty(width),
-            _NO_ROWS[width], comp, value, int(direction), count, ev_t, ev_y,
-            *_field_arguments(mu, width, "taylor", rtol, atol), abort)
+        status, t, steps, err, _, found, order, y_out, _ = single.taylor_run(
+            y0, t_max, mu, rtol, atol, max_steps, min_radius,
+            _field_arguments(mu, width, "taylor", rtol, atol), abort,
+            event=(comp, value, int(direction), count, ev_t, ev_y))
         if status != INTERRUPTED:
             break
         handle_pending()

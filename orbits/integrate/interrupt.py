@@ -42,7 +42,6 @@ import threading
 
 import numpy as np
 
-from ..core.registries import load_registries
 from ..plumbing.streams import deliver_swallowed_interrupts
 
 #: The signals that stop a running kernel: those asking the process to stop (others that
@@ -80,7 +79,6 @@ def _install():
     """Make the wakeup descriptor a pipe read by the watcher, unless one is installed already
     (tried once per process, from the main thread)."""
     global _ready, _pipe
-    load_registries()  # before the first kernel call, whose Ctrl-C would break numba
     _ready = True
     deliver_swallowed_interrupts()
     try:
@@ -130,11 +128,18 @@ if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_after_fork)
 
 
+_others = threading.local()  # .flag: the flag of a thread other than the main one
+
+
 def flag():
     """The abort flag for a single run started in this thread: :data:`FLAG` in the main
-    thread (installing the watcher on first use), else a new flag that nothing sets."""
+    thread (installing the watcher on first use), else the thread's own flag, which nothing
+    sets (kept, so that the stepper's frame finds it again)."""
     if threading.get_ident() != _main_ident:
-        return np.zeros(1, dtype=np.int64)
+        own = getattr(_others, "flag", None)
+        if own is None:
+            own = _others.flag = np.zeros(1, dtype=np.int64)
+        return own
     if not _ready:
         _install()
     return FLAG

@@ -15,6 +15,7 @@ from numba import njit
 
 from reference import taylor_recurrences as series
 from orbits.core.generated import cache
+from orbits.core import fields
 from orbits.core.generated import llvm as gl
 from orbits.core.generated.decomposition import decompose, program
 from orbits.core.generated.reference import fma, taylor_coefficients
@@ -289,7 +290,7 @@ def _taylor_steps(address, X, P, h, n):
     """A numba caller: n Taylor steps of size h through the generated kernel."""
     p = X.shape[1] - 1
     for _ in range(n):
-        gl.call(address, X, P)
+        fields.call(address, X, P)
         for i in range(X.shape[0]):
             acc = X[i, p]
             for k in range(p - 1, -1, -1):
@@ -306,7 +307,7 @@ def test_numba_caller_matches_ctypes_and_reference_flow():
     X = np.zeros((4, p + 1))
     X[:, 0] = d
     P = np.array([MU])
-    gl.call(kern.address, X, P)  # the cache=True entry point, from Python
+    fields.call(kern.address, X, P)  # the cache=True entry point, from Python
     Y = np.zeros((4, p + 1))
     Y[:, 0] = d
     kern(Y, P)

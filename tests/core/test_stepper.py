@@ -1,4 +1,5 @@
-"""The generated Taylor stepper (orbits.core.generated.stepper, LLVM code) against the numba
+"""The generated Taylor stepper (orbits.core.generated.stepper, LLVM code called through ctypes
+by orbits.core.single) against the numba
 stepper written by hand and kept in tests/reference/taylor_stepper.py: every output equal bit
 for bit (status, time, steps, error estimate, samples, crossings, final state and its move)
 over random cases that reach every ending (end time, crossings, samples, step limit, collision,
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 from reference import taylor_stepper as reference
-from orbits.core import kernels
+from orbits.core import single
 from orbits.core.status import COLLISION, INTERRUPTED, MAX_STEPS, SUCCESS
 from orbits.integrate.api import _field_arguments
 
@@ -20,15 +21,29 @@ MASS_RATIOS = (0.012150585609624, 0.001, 0.0385, 0.3)
 TOLERANCES = ((1e-12, 1e-12), (1e-15, 1e-15), (1e-10, 1e-13), (1e-13, 1e-9))
 
 
-def _run(entry, mu, y0, t_end, rtol, atol, times, event, max_steps, min_radius, abort):
+def _outputs(n, times, count):
+    return [np.full((times.shape[0], n), np.nan), np.full(count, np.nan),
+            np.full((count, n), np.nan)]
+
+
+def _generated(mu, y0, t_end, rtol, atol, times, event, max_steps, min_radius, abort):
+    samples, ev_t, ev_y = out = _outputs(y0.shape[0], times, event[3])
+    *result, y_out, y_move = single.taylor_run(
+        y0, t_end, mu, rtol, atol, max_steps, min_radius,
+        _field_arguments(mu, y0.shape[0], "taylor", rtol, atol),
+        np.array([abort], dtype=np.int64), times, samples, (*event, ev_t, ev_y))
+    return tuple(result), [y_out, y_move, *out]
+
+
+def _hand_written(mu, y0, t_end, rtol, atol, times, event, max_steps, min_radius, abort):
     n = y0.shape[0]
-    count = event[3]
-    out = [np.full(n, np.nan), np.full(n, np.nan), np.full((times.shape[0], n), np.nan),
-           np.full(count, np.nan), np.full((count, n), np.nan)]
-    result = entry(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, out[0], out[1],
-                   out[2], *event, out[3], out[4], *_field_arguments(mu, n, "taylor", rtol, atol),
-                   np.array([abort], dtype=np.int64))
-    return result, out
+    y_out, y_move = np.full(n, np.nan), np.full(n, np.nan)
+    samples, ev_t, ev_y = out = _outputs(n, times, event[3])
+    result = reference.taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius,
+                                  y_out, y_move, samples, *event, ev_t, ev_y,
+                                  *_field_arguments(mu, n, "taylor", rtol, atol),
+                                  np.array([abort], dtype=np.int64))
+    return result, [y_out, y_move, *out]
 
 
 def _case(rng, k):
@@ -62,8 +77,8 @@ def test_generated_stepper_equals_the_hand_written_one_bit_for_bit(seed):
     endings, crossings, sampled = Counter(), 0, 0
     for k in range(300):
         case = _case(rng, k)
-        got, got_out = _run(kernels.taylor_run, *case)
-        want, want_out = _run(reference.taylor_run, *case)
+        got, got_out = _generated(*case)
+        want, want_out = _hand_written(*case)
         assert got == want, (k, case)
         for a, b in zip(got_out, want_out):
             np.testing.assert_array_equal(a, b, err_msg=f"case {k}")

@@ -12,7 +12,8 @@ import time
 import numpy as np
 import pytest
 
-from orbits.core import kernels
+from orbits.core import single
+from orbits.integrate import api
 from orbits.integrate import (INTERRUPTED, STATUS_MESSAGES, SUCCESS, interrupt, propagate,
                               propagate_batch, propagate_to_event)
 from reference import EARTH_MOON
@@ -31,26 +32,29 @@ def own_sigint_handler():
 
 
 def _signalled_once(monkeypatch, name, cut=1):
-    """Wrap ``kernels.<name>``: its first call sends SIGINT to this process, and its first
-    ``cut`` calls (the slices of a batch's first pass, in their threads) wait until the
-    watcher has set the flag they were given before they start.  Returns the list of the
+    """Wrap the kernel ``name`` (the single Taylor run of ``orbits.core.single``, or a numba
+    entry point of ``orbits.core.kernels``): its first call sends SIGINT to this process, and
+    its first ``cut`` calls (the slices of a batch's first pass, in their threads) wait until
+    the watcher has set the flag they were given before they start.  Returns the list of the
     statuses the kernel gives (a batch's: the status column of its slice)."""
-    real, statuses, lock, calls = getattr(kernels, name), [], threading.Lock(), []
+    module = single if name == "taylor_run" else api._numba_kernels()
+    real, statuses, lock, calls = getattr(module, name), [], threading.Lock(), []
 
-    def wrapper(*args):
+    def wrapper(*args, **kwargs):
         with lock:
             calls.append(len(calls))
             first, wait = len(calls) == 1, len(calls) <= cut
         if first:
             os.kill(os.getpid(), signal.SIGINT)
+        abort = args[8] if module is single else args[-1]  # the kernel's own flag
         end = time.monotonic() + 10.0
-        while wait and not args[-1][0] and time.monotonic() < end:  # the kernel's own flag
+        while wait and not abort[0] and time.monotonic() < end:
             time.sleep(0.001)
-        out = real(*args)
+        out = real(*args, **kwargs)
         statuses.append(out[0] if out is not None else args[8][:, 0].copy())  # stats
         return out
 
-    monkeypatch.setattr(kernels, name, wrapper)
+    monkeypatch.setattr(module, name, wrapper)
     return statuses
 
 

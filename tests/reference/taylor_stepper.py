@@ -11,7 +11,7 @@ from numba import njit
 from orbits.core.fields import INNER, JIT, call_address, distance2_min, positions
 from orbits.core.status import (COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW,
                                 SUCCESS)
-from orbits.core.taylor import _shift_out, _two_sum, radius
+from orbits.core.lanes import _shift_out, _two_sum, radius
 
 _EPS = 2.220446049250313e-16
 
@@ -279,7 +279,9 @@ def _distance2(y, comp, origin, pos, mu, npos):
 def taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y_move,
                samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, kernels, params, origin,
                abort):
-    """The arguments and result of :func:`orbits.core.kernels.taylor_run`."""
+    """One run of :func:`taylor` on the generated field (``kernels, params, origin`` of
+    :func:`orbits.integrate.api._field_arguments`); the state reached and its move from ``y0``
+    are written into ``y_out`` and ``y_move``."""
     n = y0.shape[0]
     return taylor((kernels, params), positions(n), origin, y0, t_end, mu, rtol, atol,
                   times, max_steps, min_radius, y_out, y_move, samples, ev_comp, ev_value,

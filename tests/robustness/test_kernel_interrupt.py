@@ -171,7 +171,7 @@ MIDWAY_RUN = textwrap.dedent("""
 
     state = np.array([0.49785, 0.8660254037844386, 0.0, 0.0])
     mu = 0.012150585609624
-    first = {"propagate": lambda: integrate.propagate(state, 1.0, mu),
+    first = {"propagate": lambda: integrate.propagate(state, 1.0, mu, method="DOP853"),
              "build_model": lambda: build_model(mu, "long", 3),
              "build_torus_model": lambda: build_torus_model(mu, ("long", "vertical"), 3)}
     sys.settrace(ctrl_c_midway)
@@ -191,10 +191,11 @@ MIDWAY_RUN = textwrap.dedent("""
     pytest.param("build_torus_model", marks=pytest.mark.slow),
 ])
 def test_ctrl_c_while_numba_loads_its_registries_leaves_numba_whole(entry):
-    """Ctrl-C half-way through numba's first registry load (the first kernel call of a
-    process): KeyboardInterrupt comes out of the call once the load is done, and the next
-    propagation and series build in the same process work (an interrupted load would make
-    every later kernel call fail with "duplicate registration")."""
+    """Ctrl-C half-way through numba's first registry load (the first numba kernel call of a
+    process: a DOP853 propagation, a series build): KeyboardInterrupt comes out of the call
+    once the load is done, and the next propagation and series build in the same process work
+    (an interrupted load would make every later kernel call fail with "duplicate
+    registration")."""
     done = subprocess.run([sys.executable, "-c", MIDWAY_RUN, entry], env=environment(),
                           capture_output=True, text=True, timeout=120)
     assert (done.returncode, done.stderr) == (0, ""), done.stderr[-2000:]

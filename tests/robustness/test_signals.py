@@ -188,9 +188,12 @@ def test_signal_during_a_group_write_keeps_every_file_whole(sig, moment, tmp_pat
     assert sent or proc.returncode == 0
 
 
-CONVERGENCE = ("convergence", "--mass-ratio", "0.001", "--family", "long", "--orders",
-               "5,7,9,11,13,15", "--amplitudes", "0.01,0.02,0.03,0.04,0.05,0.06",
-               "--correct", "--quiet", "--workers", "2")
+#: A run on two workers of about 5 s on this machine (780 cases, each corrected over periods
+#: near 1400): the signal comes about 0.5 s after both workers have started.
+CONVERGENCE = ("convergence", "--mass-ratio", "3e-6", "--family", "long", "--orders",
+               ",".join(str(k) for k in range(5, 30, 2)), "--amplitudes",
+               ",".join(f"{0.001 * k:.3f}" for k in range(1, 61)), "--correct", "--quiet",
+               "--workers", "2")
 
 
 def _start_convergence(tmp_path):

@@ -23,8 +23,9 @@ Signature of the generated function (C ABI)::
   vector load or store), ``P`` is ``(n_params, w)``.
 
 Arrays need only the 8-byte alignment of numpy's doubles (the IR says ``align 8``).  Callable
-from Python (:meth:`Kernel.__call__`, through ctypes) and from numba (:func:`call`, an
-intrinsic that calls the address given at run time, so the caller can be ``cache=True``).
+from Python (:meth:`Kernel.__call__`, through ctypes) and from numba
+(:func:`orbits.core.fields.call`, an intrinsic that calls the address given at run time, so
+the caller can be ``cache=True``).
 
 Object code is cached on disk (:mod:`orbits.core.generated.cache`).
 """
@@ -39,10 +40,6 @@ from dataclasses import dataclass, field
 
 import llvmlite
 import llvmlite.binding as llvm
-from llvmlite import ir
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
 
 from . import cache
 from . import stepper
@@ -254,54 +251,3 @@ def forget():
     """Empty this process's table of kernels (the next :func:`build` reads the disk cache;
     the loaded code stays mapped)."""
     _LOADED.clear()
-
-
-@intrinsic
-def _call_address(typingctx, address, X, P):
-    """Call ``void f(double *, const double *)`` at ``address`` with the arrays' data."""
-    sig = types.void(types.intp, X, P)
-
-    def codegen(context, builder, signature, args):
-        addr, x, par = args
-        xa = context.make_array(signature.args[1])(context, builder, x)
-        pa = context.make_array(signature.args[2])(context, builder, par)
-        ptr = ir.PointerType(ir.DoubleType())
-        fnty = ir.FunctionType(ir.VoidType(), [ptr, ptr])
-        fn = builder.inttoptr(addr, fnty.as_pointer())
-        builder.call(fn, [builder.bitcast(xa.data, ptr), builder.bitcast(pa.data, ptr)])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-@njit(cache=True)
-def call(address, X, P):
-    """Run the kernel at ``address`` on ``X`` and ``P`` (its layout) from numba code."""
-    _call_address(address, X, P)
-
-
-
-
-@intrinsic
-def call_stepper(typingctx, address, args):
-    """Call ``int64 f(...)`` at ``address`` with the tuple ``args``: arrays as their data
-    pointers, integers as int64, floats as double (the C signature of :mod:`.stepper`)."""
-    sig = types.int64(types.intp, args)
-
-    def codegen(context, builder, signature, llargs):
-        addr, tup = llargs
-        tys = signature.args[1].types
-        values = cgutils.unpack_tuple(builder, tup, len(tys))
-        cargs = []
-        for ty, v in zip(tys, values):
-            if isinstance(ty, types.Array):
-                cargs.append(context.make_array(ty)(context, builder, v).data)
-            elif isinstance(ty, types.Integer):
-                cargs.append(context.cast(builder, v, ty, types.int64))
-            else:
-                cargs.append(context.cast(builder, v, ty, types.float64))
-        fnty = ir.FunctionType(ir.IntType(64), [a.type for a in cargs])
-        fn = builder.inttoptr(addr, fnty.as_pointer())
-        return builder.call(fn, cargs)
-
-    return sig, codegen

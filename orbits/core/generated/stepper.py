@@ -12,23 +12,21 @@ and multiply loop), so both give the same numbers bit for bit.
 The state size ``n`` and the orders are arguments: the model's Taylor kernels (one per
 order, :mod:`orbits.core.generated.taylor_kernels`) are called through the addresses in
 ``kernels``, so the same machine code integrates the planar and spatial problems, with or
-without the STM.  Signature (C ABI; arrays C-contiguous float64 or int64)::
+without the STM.  Signature (C ABI)::
 
-    int64 taylor_stepper(
-        double *y0, int64 n, double t_end, double mu, double rtol, double atol,
-        double *times, int64 n_times, int64 max_steps, double min_radius,
-        double *y_out, double *y_move, double *samples,
-        int64 ev_comp, double ev_value, int64 ev_dir, int64 ev_max, double *ev_t, double *ev_y,
-        int64 *kernels, double *params, double *origin, int64 *abort,
-        double *X, int64 columns, double *work, int64 npos, double *out_f, int64 *out_i)
+    int64 taylor_stepper(double *frame, int64 *pointers)
 
-returning the status (:mod:`orbits.core.status`); the arguments are those of
-:func:`orbits.core.kernels.taylor_run`, and ``samples`` is ``(n_times, n)``, ``ev_y`` ``(ev_max,
-n)``, ``kernels`` ``[address at p_abs, p_abs, address at p_rel, p_rel, ...]``, ``origin``
-``(2, n)``; ``X`` is ``(n, columns)`` with ``columns = max(p_abs, p_rel) + 1``, the layout the
-kernels were built for, ``work`` scratch of ``5 n``; ``npos`` the position components (the
-collision guard); ``out_f = (t, error estimate)``, ``out_i = (steps, samples written, events,
-largest order)``.
+returning the status (:mod:`orbits.core.status`).  ``frame`` holds 20 eight-byte slots:
+the doubles :data:`FLOATS`, then the int64 :data:`INTS`, then what the run returns, the
+doubles ``t`` and the error estimate and the int64 steps, samples written, crossings and
+largest order.  ``pointers`` holds the addresses :data:`POINTERS` of C-contiguous arrays:
+``y0``, ``y_out``, ``y_move`` ``(n,)``, ``times`` ``(n_times,)``, ``samples`` ``(n_times,
+n)``, ``ev_t`` ``(ev_max,)``, ``ev_y`` ``(ev_max, n)``, ``kernels`` int64 ``[address at
+p_abs, p_abs, address at p_rel, p_rel, ...]``, ``params``, ``origin`` ``(2, n)``, ``abort``
+int64 ``(1,)``, ``X`` ``(n, columns)`` with ``columns = max(p_abs, p_rel) + 1`` (the layout
+the kernels were built for) and ``work`` ``(5 n,)`` scratch; ``npos`` is the number of
+position components (the collision guard).  The arguments are those of
+:func:`orbits.core.single.taylor_run`, which calls it.
 """
 
 import llvmlite
@@ -44,17 +42,16 @@ _I64 = ir.IntType(64)
 _BOOL = ir.IntType(1)
 _PTR = ir.PointerType()
 
-#: The stepper's parameters, in order (name, type).
-SIGNATURE = (
-    ("y0", _PTR), ("n", _I64), ("t_end", _D), ("mu", _D), ("rtol", _D), ("atol", _D),
-    ("times", _PTR), ("n_times", _I64), ("max_steps", _I64), ("min_radius", _D),
-    ("y_out", _PTR), ("y_move", _PTR), ("samples", _PTR),
-    ("ev_comp", _I64), ("ev_value", _D), ("ev_dir", _I64), ("ev_max", _I64),
-    ("ev_t", _PTR), ("ev_y", _PTR),
-    ("kernels", _PTR), ("params", _PTR), ("origin", _PTR),
-    ("abort", _PTR), ("X", _PTR), ("columns", _I64), ("work", _PTR),
-    ("npos", _I64), ("out_f", _PTR), ("out_i", _PTR),
-)
+#: The frame's double slots, in order (then the int64 slots :data:`INTS`).
+FLOATS = ("t_end", "mu", "rtol", "atol", "min_radius", "ev_value")
+#: The frame's int64 slots, after :data:`FLOATS`.
+INTS = ("n", "n_times", "max_steps", "ev_comp", "ev_dir", "ev_max", "columns", "npos")
+#: The slot of the first result (``t``; then the error estimate, steps, samples written,
+#: crossings and largest order).
+RESULTS = len(FLOATS) + len(INTS)
+#: The arrays whose addresses ``pointers`` holds, in order.
+POINTERS = ("y0", "times", "y_out", "y_move", "samples", "ev_t", "ev_y", "kernels", "params",
+            "origin", "abort", "X", "work")
 
 
 def _f(v):
@@ -408,8 +405,15 @@ def _crossing(module, increment, locate):
 def _stepper(module):
     """The stepper (module notes), transcribed from the numba stepper kept as the tests'
     reference (``tests/reference/taylor_stepper.py``)."""
-    fn, a = _function(module, NAME, _I64, SIGNATURE)
+    fn, args = _function(module, NAME, _I64, [("frame", _PTR), ("pointers", _PTR)])
     c = _Code(fn)
+    frame = args["frame"]
+    a = {name: c.load(frame, _i(j)) for j, name in enumerate(FLOATS)}
+    a.update({name: c.load(frame, _i(len(FLOATS) + j), _I64) for j, name in enumerate(INTS)})
+    a.update({name: c.b.inttoptr(c.load(args["pointers"], _i(j), _I64), _PTR)
+              for j, name in enumerate(POINTERS)})
+    a["out_f"] = c.at(frame, _i(RESULTS))
+    a["out_i"] = c.at(frame, _i(RESULTS + 2))
     increment = _increment(module)
     poly_and_slope = _poly_and_slope(module)
     locate = _locate(module, poly_and_slope)

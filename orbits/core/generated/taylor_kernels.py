@@ -17,7 +17,7 @@ import numpy as np
 
 from ..taylor import order_for
 from .decomposition import decompose
-from .llvm import build, build_stepper
+from .llvm import build
 
 _DECOMPOSITIONS = {}
 _STEPPER = {}
@@ -40,10 +40,9 @@ def parameter_vector(model):
 
 def stepper_kernels(model, stm, rtol, atol, width=1):
     """The Taylor kernels of the stepper for a tolerance pair: int64 ``[address at order
-    p_abs, p_abs, address at order p_rel, p_rel, address of the stepper]`` with ``p =
-    order_for(tol)``, both for arrays of ``max(p_abs, p_rel) + 1`` columns; ``width`` states a
-    call (1: the generated stepper, :mod:`.stepper`; the SIMD width:
-    :func:`orbits.core.lanes.taylor_lanes`)."""
+    p_abs, p_abs, address at order p_rel, p_rel]`` with ``p = order_for(tol)``, both for arrays
+    of ``max(p_abs, p_rel) + 1`` columns; ``width`` states a call (1: the generated stepper,
+    :mod:`orbits.core.single`; the SIMD width: :func:`orbits.core.lanes.taylor_lanes`)."""
     p_abs, p_rel = order_for(atol), order_for(rtol)
     key = (type(model).__name__, model.size, bool(stm), p_abs, p_rel, width)
     out = _STEPPER.get(key)  # (the build's own table hashes the decomposition: slower)
@@ -53,8 +52,8 @@ def stepper_kernels(model, stm, rtol, atol, width=1):
         k_abs = build(dec, p_abs, width, columns=columns, looped=stm)
         k_rel = k_abs if p_rel == p_abs else build(dec, p_rel, width, columns=columns,
                                                    looped=stm)
-        out = _STEPPER[key] = np.array([k_abs.address, p_abs, k_rel.address, p_rel,
-                                        build_stepper()], dtype=np.int64)
+        out = _STEPPER[key] = np.array([k_abs.address, p_abs, k_rel.address, p_rel],
+                                       dtype=np.int64)
     return out
 
 
