@@ -1,20 +1,22 @@
-"""Cold compile time of the numba integrator kernels and the warm first call, run by hand::
+"""Cold compile time of the integrator kernels and the warm first call, run by hand::
 
     python benchmarks/bench_compile.py
 
-1. cold: a new process with an empty ``NUMBA_CACHE_DIR`` calls, in order, ``propagate``
-   (Taylor), ``propagate_stm``, ``propagate_to_event``, the same with ``method="DOP853"`` and
-   ``propagate_batch`` for both methods, each on planar and spatial states.  Printed per
-   entry point of :mod:`orbits.core.kernels`: the wall time of the calls that compile it and
-   the number of numba functions (specialisations) compiled on the way, with the process's
-   CPU time beside the wall time, and the part of it spent in LLVM (numba's ``llvm_lock``
-   event: optimisation and code generation); the rest is numba's own typing and lowering.
+1. cold: a new process with an empty ``NUMBA_CACHE_DIR`` (which also holds the cache of the
+   generated code) calls, in order, ``propagate`` (Taylor), ``propagate_stm``,
+   ``propagate_to_event``, the same with ``method="DOP853"`` and ``propagate_batch`` for both
+   methods, each on planar and spatial states.  Printed per entry point (``taylor_run``: the
+   single Taylor run of :mod:`orbits.core.single`, the generated stepper and kernels, no numba;
+   the others: the numba entry points of :mod:`orbits.core.kernels`): the wall time of the
+   calls that compile it and the number of numba functions (specialisations) compiled on the
+   way, with the process's CPU time beside the wall time, and the part of it spent in LLVM
+   (numba's ``llvm_lock`` event: optimisation and code generation); the rest is numba's own
+   typing and lowering, or for ``taylor_run`` the generation of the IR.
 2. warm: a second new process on the cache filled by the first: the import time and the first
-   call of each entry point.
+   call of each entry point (the first numba one loads numba's registries).
 
 The load average is printed beside the figures, which depend on whatever else runs on the
 cores.
-"""
 
 import os
 import subprocess
