@@ -53,7 +53,8 @@ Modules
 -------
 :mod:`.api`
     :func:`propagate`, :func:`propagate_stm`, :func:`propagate_batch`,
-    :func:`propagate_to_event` (these load numba).
+    :func:`propagate_to_event` (the Taylor method's single runs need no numba; DOP853 and the
+    batches load it).
 :mod:`.results`
     :class:`Propagation`, :class:`BatchPropagation`, :class:`Crossings`.
 :mod:`.interrupt`
