@@ -1,10 +1,10 @@
 """The generated Taylor stepper (orbits.core.generated.stepper, LLVM code called through ctypes
-by orbits.core.single) against the numba
-stepper written by hand and kept in tests/reference/taylor_stepper.py: every output equal bit
-for bit (status, time, steps, error estimate, samples, crossings, final state and its move)
+by orbits.core.single) against the numba stepper written by hand and kept in
+tests/reference/taylor_stepper.py: every output equal bit for bit (status, time, steps, error estimate, samples, crossings, final state and its move)
 over random cases that reach every ending (end time, crossings, samples, step limit, collision,
 abort), planar and spatial, with and without the STM, forward, backward and of zero length."""
 
+import threading
 from collections import Counter
 
 import numpy as np
@@ -13,6 +13,7 @@ import pytest
 from reference import taylor_stepper as reference
 from orbits.core import single
 from orbits.core.status import COLLISION, INTERRUPTED, MAX_STEPS, SUCCESS
+from orbits.integrate import propagate, propagate_stm, propagate_to_event
 from orbits.integrate.api import _field_arguments
 
 MASS_RATIOS = (0.012150585609624, 0.001, 0.0385, 0.3)
@@ -88,3 +89,35 @@ def test_generated_stepper_equals_the_hand_written_one_bit_for_bit(seed):
     # the cases reach every ending the random draws aim at, not only the end time
     assert {SUCCESS, MAX_STEPS, COLLISION, INTERRUPTED} <= set(endings), endings
     assert crossings > 20 and sampled > 200, (crossings, sampled)
+
+
+def test_runs_in_several_threads_at_once_equal_the_serial_runs():
+    """Each thread has its own frame (arguments and buffers of the ctypes call): four threads
+    interleaving planar, spatial, STM, sampled and event runs get the serial results."""
+    mu = MASS_RATIOS[0]
+    planar = np.array([0.5 - mu + 0.01, np.sqrt(3) / 2, 0.0, 0.0])
+    spatial = np.array([0.5 - mu, np.sqrt(3) / 2 + 0.01, 0.01, 0.0, 0.0, 0.01])
+    jobs = [lambda: propagate(planar, 30.0, mu).state,
+            lambda: propagate(spatial, 20.0, mu, rtol=1e-10, atol=1e-10).state,
+            lambda: propagate_stm(planar, 15.0, mu).stm.ravel(),
+            lambda: propagate(spatial, 10.0, mu, times=[1.0, 5.0, 9.5]).trajectory.ravel(),
+            lambda: propagate_to_event(planar, mu, "y", planar[1], count=2).times]
+    serial = [job() for job in jobs]
+    results, errors = {}, []
+
+    def worker(k):
+        try:
+            for round_ in range(40):
+                j = (k + round_) % len(jobs)
+                results[k, round_] = (j, jobs[j]())
+        except Exception as exc:  # reported below, with the thread's number
+            errors.append((k, exc))
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert errors == [] and len(results) == 160
+    for j, got in results.values():
+        np.testing.assert_array_equal(got, serial[j])
