@@ -25,8 +25,9 @@ def _hostile_objects(huge_ints=True):
 
 def number(low, high, tenths=7):
     """A valid number (float, numpy scalar or int) in [low, high], or a hostile value."""
+    single = st.floats(max(low, -3.4e38), min(high, 3.4e38))  # within float32's range
     valid = st.one_of(st.floats(low, high), st.floats(low, high).map(np.float64),
-                      st.floats(low, high).map(np.float32))
+                      single.map(np.float32))
     return mostly(valid, st.one_of(st.floats(), _hostile_objects()), tenths)
 
 
