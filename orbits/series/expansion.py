@@ -27,12 +27,11 @@ no symbolic algebra.
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from ..model import cr3bp
 from ..plumbing.checks import check_integer
-from . import trivariate
+from . import kernels, trivariate
 
 #: Names of the principal-axis coordinates, in their order.
 COORDINATES = ("xi", "eta", "zeta")
@@ -104,38 +103,18 @@ class ForceExpansion:
                               forces, self.rotation)
 
 
-@numba.njit(cache=True)
 def _inverse_distance(a0, a1, degree, zeta_degree):
     """1/|d0 + xi e1 + eta e2 + zeta e3| to total ``degree`` and to ``zeta_degree`` in zeta, as
     an array ``c[i, j, k]`` of shape ``(degree + 1, degree + 1, zeta_degree + 1)``, for a unit
     in-plane ``d0`` with ``(a0, a1) = (d0.e1, d0.e2)``.
 
     Legendre recursion (module docs) on homogeneous parts, which occupy disjoint entries
-    (``i + j + k = n``), so they are summed in place.  An entry reads only entries of the same
-    or lower power of zeta, so a smaller ``zeta_degree`` (0: the plane z = 0) leaves the
-    entries kept unchanged.
+    (``i + j + k = n``), so they are summed in place: generated code
+    (:mod:`orbits.series.kernels`).  An entry reads only entries of the same or lower power of
+    zeta, so a smaller ``zeta_degree`` (0: the plane z = 0) leaves the entries kept unchanged.
     """
     c = np.zeros((degree + 1, degree + 1, zeta_degree + 1))
-    c[0, 0, 0] = 1.0
-    if degree >= 1:
-        c[1, 0, 0], c[0, 1, 0] = -a0, -a1
-    for n in range(1, degree):
-        for i in range(n + 2):
-            for j in range(max(0, n + 1 - i - zeta_degree), n + 2 - i):
-                k = n + 1 - i - j
-                x_t = 0.0
-                if i > 0:
-                    x_t -= a0 * c[i - 1, j, k]
-                if j > 0:
-                    x_t -= a1 * c[i, j - 1, k]
-                rho_t = 0.0
-                if i > 1:
-                    rho_t += c[i - 2, j, k]
-                if j > 1:
-                    rho_t += c[i, j - 2, k]
-                if k > 1:
-                    rho_t += c[i, j, k - 2]
-                c[i, j, k] = ((2 * n + 1) * x_t - n * rho_t) / (n + 1)
+    kernels.functions()[2](c.ctypes.data, float(a0), float(a1), degree, zeta_degree)
     return c
 
 

@@ -20,8 +20,9 @@ Composition.  ``h`` is taken in the complex basis of :mod:`orbits.series.reduced
 ``z = x - i (w x') / w0`` (so ``z_1 = e^(i tau)``), ``h_K`` is the eps^K coefficient of
 ``sum c[n, p] z^p conj(z)^(n-p)``, and the powers ``[z^p]_k`` are Cauchy products of the eps
 series of z, all on ``2N + 2`` equally spaced samples of tau (every term of order K has
-harmonics up to K only, so sampled products transformed back are exact).  One numba kernel
-does the recursion; it costs O(N^4 m) with m = 2N + 2 and takes about 70 ms at N = 40.
+harmonics up to K only, so sampled products transformed back are exact).  One compiled
+kernel does the recursion (generated LLVM code, :mod:`orbits.series.kernels`); it costs
+O(N^4 m) with m = 2N + 2.
 
 Conditioning (measured on the Earth-Moon long family).  In monomials ``x^i (w x')^j`` the
 order-40 right side was the sum of terms 3e12 times larger than itself; in the complex basis
@@ -33,12 +34,10 @@ reaches the orbit weighted by eps^K: see :meth:`LindstedtSeries.sine_defect`.
 """
 
 from dataclasses import dataclass
-import math
 
-import numba
 import numpy as np
 
-from . import reduced
+from . import kernels, reduced
 from ..plumbing.checks import check_integer
 from ..plumbing.errors import InputError
 
@@ -181,48 +180,12 @@ def lindstedt_series(coefficients, frequency, order, compose=()):
     return series, [(ecos[e], esin[e]) for e in range(len(compose))]
 
 
-@numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
-def _pair(zp, p, q, k, out):
-    """out = order-k coefficient of z^p conj(z)^q from the eps series zp[p, l] = [z^p]_l."""
-    m = out.shape[0]
-    for s in range(m):
-        out[s] = 0.0
-    for ell in range(p, k - q + 1):   # [z^0]_l vanishes unless l = 0, and zp[0, 0] = 1
-        for s in range(m):
-            b = zp[q, k - ell, s]
-            out[s] += zp[p, ell, s] * complex(b.real, -b.imag)
 
-
-@numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
-def _compose(c, zp, k, lowest, acc, out):
-    """out = order-k coefficient of sum_{n >= lowest} c[n, p] z^p conj(z)^(n-p) (real)."""
-    out[:] = 0.0
-    for n in range(lowest, k + 1):
-        for p in range(n + 1):
-            q = n - p
-            if p < q or c[n, p] == 0.0:
-                continue
-            _pair(zp, p, q, k, acc)
-            weight = 1.0 if p == q else 2.0   # the (q, p) term is the conjugate
-            for s in range(out.shape[0]):
-                out[s] += weight * (c[n, p] * acc[s]).real
-
-
-@numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
-def _analyse(f, ct, st, top, cos_out, sin_out):
-    """Fourier coefficients 0..top of samples f: cos_out[0] is the mean."""
-    m = f.shape[0]
-    for h in range(top + 1):
-        a, b = 0.0, 0.0
-        for s in range(m):
-            a += f[s] * ct[s, h]
-            b += f[s] * st[s, h]
-        cos_out[h], sin_out[h] = 2.0 * a / m, 2.0 * b / m
-    cos_out[0] *= 0.5
 
 
 def _kernel(c, w0, n_ord, extra):
-    """Allocate, set order 1 (numpy), run the recursion and the compositions (numba)."""
+    """Allocate, set order 1 (numpy), run the recursion and the compositions (generated
+    code, :mod:`orbits.series.kernels`)."""
     m, n1 = 2 * n_ord + 2, n_ord + 1
     arg = np.outer(2.0 * np.pi * np.arange(m) / m, np.arange(n1))
     ct, st = np.cos(arg), np.sin(arg)
@@ -236,68 +199,15 @@ def _kernel(c, w0, n_ord, extra):
     cos_c, sin_c = np.zeros((n1, n1)), np.zeros((n1, n1))
     cos_c[1, 1] = 1.0
     sine_res, rhs_norms = np.zeros(n1), np.zeros(n1)
-    work = np.zeros((3, m)), np.zeros(m, dtype=complex)
-    _recursion(c, w0, ct, st, x, dx, ddx, zp, w, wsq, cos_c, sin_c, sine_res, rhs_norms, *work)
+    real_work, acc = np.zeros((3, m)), np.zeros(m, dtype=complex)
+    recursion, expand = kernels.functions()[:2]
+    arrays = (ct, st, x, dx, ddx, zp, w, wsq, cos_c, sin_c, sine_res, rhs_norms, real_work, acc)
+    recursion(c.ctypes.data, n1, w0, *(a.ctypes.data for a in arrays), n1, m)
     w[n_ord] = 0.0
     ecos, esin = np.zeros((extra.shape[0], n1, n1)), np.zeros((extra.shape[0], n1, n1))
     for e in range(extra.shape[0]):
-        _expand(extra[e], zp, ct, st, ecos[e], esin[e], *work)
+        expand(extra[e].ctypes.data, n1, zp.ctypes.data, ct.ctypes.data, st.ctypes.data,
+               ecos[e].ctypes.data, esin[e].ctypes.data, real_work.ctypes.data,
+               acc.ctypes.data, n1, m)
     return w, cos_c, sin_c, sine_res, rhs_norms, ecos, esin
 
-
-@numba.njit(cache=True)
-def _recursion(c, w0, ct, st, x, dx, ddx, zp, w, wsq, cos_c, sin_c, sine_res, rhs_norms,
-               real_work, acc):
-    n1, m = x.shape
-    rhs, spec_c, spec_s = real_work[0], real_work[1, :n1], real_work[2, :n1]
-    for k in range(2, n1):
-        for p in range(2, k + 1):        # [z^p]_k needs z up to order k - 1 only
-            for ell in range(1, k - p + 2):
-                for s in range(m):
-                    zp[p, k, s] += zp[1, ell, s] * zp[p - 1, k - ell, s]
-        _compose(c, zp, k, 2, acc, rhs)
-        for j in range(1, k - 1):
-            for s in range(m):
-                rhs[s] -= wsq[j] * ddx[k - j, s]
-        _analyse(rhs, ct, st, k, spec_c, spec_s)
-        spec_c[0] *= 2.0                  # the norm counts the mean as rfft / (m / 2) does
-        norm = 0.0
-        for h in range(k + 1):
-            norm += spec_c[h] ** 2 + spec_s[h] ** 2
-        rhs_norms[k], sine_res[k] = math.sqrt(norm), spec_s[1]
-        # secular cos: c1 + W_(k-1) = 0, then w_(k-1) from W = w^2
-        wsq[k - 1] = -spec_c[1]
-        tot = wsq[k - 1]
-        for a in range(1, k - 1):
-            tot -= w[a] * w[k - 1 - a]
-        w[k - 1] = tot / (2.0 * w[0])
-        for h in range(k + 1):
-            if h != 1:
-                d = wsq[0] * (1.0 - h * h)
-                cos_c[k, h] = spec_c[h] / d
-                sin_c[k, h] = spec_s[h] / d
-        cos_c[k, 0] *= 0.5
-        for s in range(m):
-            a0, a1, a2 = 0.0, 0.0, 0.0
-            for h in range(k + 1):
-                cc, ss = cos_c[k, h], sin_c[k, h]
-                a0 += ct[s, h] * cc + st[s, h] * ss
-                a1 += h * (ct[s, h] * ss - st[s, h] * cc)
-                a2 -= h * h * (ct[s, h] * cc + st[s, h] * ss)
-            x[k, s] = a0
-            dx[k, s] = a1
-            ddx[k, s] = a2
-        for s in range(m):
-            y = 0.0
-            for ell in range(k):
-                y += w[ell] * dx[k - ell, s]
-            zp[1, k, s] = complex(x[k, s], -y / w0)
-
-
-@numba.njit(cache=True)
-def _expand(p, zp, ct, st, pcos, psin, real_work, acc):
-    """Fourier coefficients of [P(z)]_k, k = 1..N, into pcos[k], psin[k]."""
-    rhs = real_work[0]
-    for k in range(1, pcos.shape[0]):
-        _compose(p, zp, k, 1, acc, rhs)
-        _analyse(rhs, ct, st, k, pcos[k], psin[k])

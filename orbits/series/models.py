@@ -48,7 +48,6 @@ import numpy as np
 from ..model import cr3bp
 from ..plumbing.checks import check_finite, check_positive, shown
 from ..plumbing.errors import InputError, NumericalFailure, SeriesWarning
-from ..core.registries import load_registries
 from ..plumbing.results import issue_warnings
 from .expansion import force_expansion
 from .lindstedt import LindstedtSeries, lindstedt_series
@@ -373,7 +372,6 @@ def _build(mass_ratio, family, order, master):
     mode = check_mode(family)
     cr3bp.check_master(master)
     order = check_order(order)
-    load_registries()  # before the first kernel call, whose Ctrl-C would break numba
     axis = master if mode.dimension == 2 else "tangential"
     expansion = force_expansion(mu, order, axis, mode.dimension)
     relations = build_relations(expansion, family, order)

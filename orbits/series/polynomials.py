@@ -6,8 +6,9 @@ shape ``(D + 1, D + 1)`` with ``c[i, j]`` the coefficient of ``x**i * y**j``; en
 the same shape.  This is the one place in the package that knows the layout.
 """
 
-import numba
 import numpy as np
+
+from . import kernels
 
 
 def zeros(degree):
@@ -21,29 +22,17 @@ def total_degree(shape_or_array):
     return shape[0] - 1
 
 
-@numba.njit(cache=True)
-def _multiply(a, b, degree):
-    out = np.zeros_like(a)
-    n = a.shape[0]
-    for i1 in range(n):
-        for j1 in range(n - i1):
-            c = a[i1, j1]
-            if c == 0.0:
-                continue
-            rem = degree - i1 - j1
-            if rem < 0:
-                continue
-            for i2 in range(rem + 1):
-                for j2 in range(rem - i2 + 1):
-                    out[i1 + i2, j1 + j2] += c * b[i2, j2]
-    return out
-
 
 def multiply(a, b, degree=None):
     """Product ``a * b`` truncated at total degree ``degree`` (default: the arrays' capacity)."""
     if degree is None:
         degree = total_degree(a)
-    return _multiply(a, b, min(degree, total_degree(a)))
+    a = np.ascontiguousarray(a, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    out = np.zeros_like(a)
+    kernels.functions()[3](a.ctypes.data, b.ctypes.data, out.ctypes.data, a.shape[0],
+                           b.shape[1], min(degree, total_degree(a)))
+    return out
 
 
 def truncate(a, degree):

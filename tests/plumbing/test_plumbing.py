@@ -164,8 +164,16 @@ def test_the_toolkit_face_re_exports_its_parts():
     assert {"Report", "Command", "main", "build_parser"} <= set(cli.__all__)
 
 
+def _unset_numba_cache_dir(monkeypatch):
+    """Unset NUMBA_CACHE_DIR for the test, and have whatever :func:`configure` sets undone
+    after it (``delenv`` of an absent variable records nothing to undo: it would leak into
+    the later tests' subprocesses)."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "unset")
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+
+
 def test_numba_cache_falls_back_when_nothing_is_writable(monkeypatch, tmp_path):
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    _unset_numba_cache_dir(monkeypatch)
     # a read-only package directory and no usable home cache: both places refuse
     monkeypatch.setattr(numba_cache, "_writable",
                         lambda path: str(path).startswith(str(tmp_path / "tmp")))
@@ -178,7 +186,7 @@ def test_numba_cache_falls_back_when_nothing_is_writable(monkeypatch, tmp_path):
 
 
 def test_numba_cache_left_alone_when_writable_or_set(monkeypatch, tmp_path):
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    _unset_numba_cache_dir(monkeypatch)
     assert numba_cache.configure(str(tmp_path)) is None
     assert "NUMBA_CACHE_DIR" not in os.environ
     # a directory the user set is kept while it is writable, whatever else is not

@@ -172,7 +172,6 @@ MIDWAY_RUN = textwrap.dedent("""
     state = np.array([0.49785, 0.8660254037844386, 0.0, 0.0])
     mu = 0.012150585609624
     first = {"propagate": lambda: integrate.propagate(state, 1.0, mu, method="DOP853"),
-             "build_model": lambda: build_model(mu, "long", 3),
              "build_torus_model": lambda: build_torus_model(mu, ("long", "vertical"), 3)}
     sys.settrace(ctrl_c_midway)
     try:
@@ -187,12 +186,11 @@ MIDWAY_RUN = textwrap.dedent("""
 
 @pytest.mark.parametrize("entry", [
     "propagate",
-    pytest.param("build_model", marks=pytest.mark.slow),
     pytest.param("build_torus_model", marks=pytest.mark.slow),
 ])
 def test_ctrl_c_while_numba_loads_its_registries_leaves_numba_whole(entry):
     """Ctrl-C half-way through numba's first registry load (the first numba kernel call of a
-    process: a DOP853 propagation, a series build): KeyboardInterrupt comes out of the call
+    process: a DOP853 propagation, a torus build): KeyboardInterrupt comes out of the call
     once the load is done, and the next propagation and series build in the same process work
     (an interrupted load would make every later kernel call fail with "duplicate
     registration")."""

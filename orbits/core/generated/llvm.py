@@ -139,14 +139,20 @@ _CFUNC = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)
 _LOADED = {}
 
 
-def _load(obj, name):
-    """Link object code into a new MCJIT engine (kept alive for the process); the address."""
+def _load_all(obj, names):
+    """Link object code into a new MCJIT engine (kept alive for the process); the addresses of
+    the functions ``names``."""
     host = _host()
     engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), host["tm"])
     engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
     engine.finalize_object()
     host["engines"].append(engine)
-    return engine.get_function_address(name)
+    return tuple(engine.get_function_address(name) for name in names)
+
+
+def _load(obj, name):
+    """The address of the function ``name`` of object code linked by :func:`_load_all`."""
+    return _load_all(obj, (name,))[0]
 
 
 def cache_key(dec, p, width, columns=None, looped=False):
@@ -161,7 +167,7 @@ def _generator_digest():
     """Digest of the code generator's sources (a change of the generated code is a new key)."""
     here = os.path.dirname(os.path.abspath(__file__))
     h = hashlib.sha256()
-    for name in ("decomposition.py", "ir.py", "llvm.py", "stepper.py"):
+    for name in ("decomposition.py", "ir.py", "llvm.py", "builder.py"):
         with open(os.path.join(here, name), "rb") as f:
             h.update(f.read())
     return h.hexdigest()
@@ -215,27 +221,39 @@ def build(dec, p, width=1, columns=None, looped=False, stream=None):
     return kernel
 
 
-def build_stepper(stream=None):
-    """The address of the generated Taylor stepper (:mod:`.stepper`) for the host: from this
-    process's table, else from the disk cache, else compiled (one line on stderr) and cached."""
+def build_code(name, emit, symbols, source, stream=None):
+    """The addresses of the functions ``symbols`` of a generated module for the host: from
+    this process's table, else from the disk cache, else compiled (one line on stderr) and
+    cached.  ``emit()`` gives the module's IR text; ``source`` is the file of the code that
+    writes it, whose digest is part of the key (with the host's CPU, llvmlite's version and
+    this generator's digest).  Level 3 without loop unrolling: the loops' bounds are
+    arguments."""
     host = _host()
-    key = cache.digest("stepper", host["cpu"], host["features"], host["triple"],
+    with open(source, "rb") as f:
+        own = hashlib.sha256(f.read()).hexdigest()
+    key = cache.digest(name, own, host["cpu"], host["features"], host["triple"],
                        llvmlite.__version__, _FORMAT)
-    address = _LOADED.get(key)
-    if address is not None:
-        return address
+    addresses = _LOADED.get(key)
+    if addresses is not None:
+        return addresses
     obj = cache.load(key)
     if obj is None:
         announce_compile(stream)
-        mod = llvm.parse_assembly(stepper.emit_ir())
+        mod = llvm.parse_assembly(emit())
         mod.triple = host["triple"]
         mod.data_layout = str(host["tm"].target_data)
         mod.verify()
-        _optimise(mod, host["tm"], 1, looped=True)  # no unrolling: n is an argument
+        _optimise(mod, host["tm"], 1, looped=True)
         obj = host["tm"].emit_object(mod)
         cache.store(key, obj)
-    address = _LOADED[key] = _load(obj, stepper.NAME)
-    return address
+    addresses = _LOADED[key] = _load_all(obj, symbols)
+    return addresses
+
+
+def build_stepper(stream=None):
+    """The address of the generated Taylor stepper (:mod:`.stepper`), by :func:`build_code`."""
+    return build_code("stepper", stepper.emit_ir, (stepper.NAME,), stepper.__file__,
+                      stream)[0]
 
 
 def announce_compile(stream=None):
