@@ -324,7 +324,7 @@ _P, _I, _F = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
 @functools.cache
 def functions():
     """The ctypes functions :data:`NAMES`, in order (compiled on first use)."""
-    addresses = build_code("series", emit_ir, NAMES, __file__)
+    addresses = build_code("series", emit_ir, NAMES, __file__, vectorise=True)
     types = ((None, _P, _I, _F, *[_P] * 14, _I, _I),
              (None, _P, _I, *[_P] * 7, _I, _I),
              (None, _P, _F, _F, _I, _I),

@@ -76,14 +76,16 @@ def simd_width():
     return 2
 
 
-def _optimise(module, tm, width, looped=False):
-    """Level 3.  The SLP and loop vectorisers run on the lane kernels only: on the scalar one
-    the SLP vectoriser packs pairs of the recurrences' sums into 2-wide vectors with shuffles
-    and spills around them, which measured 1.4x slower (planar, order 15) and compiled
-    slower."""
+def _optimise(module, tm, width, looped=False, vectorise=None):
+    """Level 3.  The SLP and loop vectorisers run on the lane kernels only (unless
+    ``vectorise`` says): on the scalar one the SLP vectoriser packs pairs of the recurrences'
+    sums into 2-wide vectors with shuffles and spills around them, which measured 1.4x slower
+    (planar, order 15) and compiled slower.  Vectorising changes no result: without
+    fast-math flags LLVM reorders no sum."""
+    vectorise = width > 1 if vectorise is None else vectorise
     pto = llvm.create_pipeline_tuning_options(speed_level=3)
-    pto.slp_vectorization = width > 1
-    pto.loop_vectorization = width > 1
+    pto.slp_vectorization = vectorise
+    pto.loop_vectorization = vectorise
     pto.loop_unrolling = not looped
     pb = llvm.create_pass_builder(tm, pto)
     pb.getModulePassManager().run(module, pb)
@@ -221,18 +223,19 @@ def build(dec, p, width=1, columns=None, looped=False, stream=None):
     return kernel
 
 
-def build_code(name, emit, symbols, source, stream=None):
+def build_code(name, emit, symbols, source, vectorise=False, stream=None):
     """The addresses of the functions ``symbols`` of a generated module for the host: from
     this process's table, else from the disk cache, else compiled (one line on stderr) and
     cached.  ``emit()`` gives the module's IR text; ``source`` is the file of the code that
     writes it, whose digest is part of the key (with the host's CPU, llvmlite's version and
-    this generator's digest).  Level 3 without loop unrolling: the loops' bounds are
-    arguments."""
+    this generator's digest).  Level 3; loops unrolled and vectorised only when
+    ``vectorise`` (long elementwise loops; the stepper's run to n, an argument, and gain
+    nothing)."""
     host = _host()
     with open(source, "rb") as f:
         own = hashlib.sha256(f.read()).hexdigest()
-    key = cache.digest(name, own, host["cpu"], host["features"], host["triple"],
-                       llvmlite.__version__, _FORMAT)
+    key = cache.digest(name, own, bool(vectorise), host["cpu"], host["features"],
+                       host["triple"], llvmlite.__version__, _FORMAT)
     addresses = _LOADED.get(key)
     if addresses is not None:
         return addresses
@@ -243,7 +246,7 @@ def build_code(name, emit, symbols, source, stream=None):
         mod.triple = host["triple"]
         mod.data_layout = str(host["tm"].target_data)
         mod.verify()
-        _optimise(mod, host["tm"], 1, looped=True)
+        _optimise(mod, host["tm"], 1, looped=not vectorise, vectorise=vectorise)
         obj = host["tm"].emit_object(mod)
         cache.store(key, obj)
     addresses = _LOADED[key] = _load_all(obj, symbols)
@@ -253,7 +256,7 @@ def build_code(name, emit, symbols, source, stream=None):
 def build_stepper(stream=None):
     """The address of the generated Taylor stepper (:mod:`.stepper`), by :func:`build_code`."""
     return build_code("stepper", stepper.emit_ir, (stepper.NAME,), stepper.__file__,
-                      stream)[0]
+                      stream=stream)[0]
 
 
 def announce_compile(stream=None):
