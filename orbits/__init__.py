@@ -4,12 +4,14 @@ The polynomial-relation (substitution) method: for one L4 mode the slave coordin
 written as polynomials of the master coordinate and its velocity, the motion reduces to one
 degree of freedom, and a Lindstedt-Poincare series solves it to any order; with several master
 modes the slaves are polynomials of all of them and a series in several frequencies gives the
-invariant tori (quasi-periodic motion, :func:`build_torus_model`).  Numba integrators,
-differential correction and continuation verify and extend the series.
+invariant tori (quasi-periodic motion, :func:`build_torus_model`).  Compiled integrators (LLVM
+code generated from the equations), differential correction and continuation verify and
+extend the series.
 
 Every state is in the synodic barycentric frame, nondimensional (see :mod:`orbits.model.cr3bp`).
-The names below are loaded on first use (PEP 562), so ``import orbits`` is cheap and loads
-numba only when an integrator or the series engine is used.
+The names below are loaded on first use (PEP 562), so ``import orbits`` is cheap; the series
+models of the periodic families and the Taylor method's single propagations load no numba,
+DOP853, the batches and the tori do.
 """
 
 import os
