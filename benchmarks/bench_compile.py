@@ -17,6 +17,7 @@
 
 The load average is printed beside the figures, which depend on whatever else runs on the
 cores.
+"""
 
 import os
 import subprocess
