@@ -180,12 +180,10 @@ def lindstedt_series(coefficients, frequency, order, compose=()):
     return series, [(ecos[e], esin[e]) for e in range(len(compose))]
 
 
-
-
-
-def _kernel(c, w0, n_ord, extra):
-    """Allocate, set order 1 (numpy), run the recursion and the compositions (generated
-    code, :mod:`orbits.series.kernels`)."""
+def _workspace(w0, n_ord, n_extra):
+    """The arrays of the recursion to order ``n_ord``, order 1 set (numpy): ``(ct, st, x, dx,
+    ddx, zp, w, wsq, cos_c, sin_c, sine_res, rhs_norms, real_work, acc)`` in the order the
+    recursion takes them, and ``(ecos, esin)`` for ``n_extra`` compositions."""
     m, n1 = 2 * n_ord + 2, n_ord + 1
     arg = np.outer(2.0 * np.pi * np.arange(m) / m, np.arange(n1))
     ct, st = np.cos(arg), np.sin(arg)
@@ -200,11 +198,19 @@ def _kernel(c, w0, n_ord, extra):
     cos_c[1, 1] = 1.0
     sine_res, rhs_norms = np.zeros(n1), np.zeros(n1)
     real_work, acc = np.zeros((3, m)), np.zeros(m, dtype=complex)
-    recursion, expand = kernels.functions()[:2]
     arrays = (ct, st, x, dx, ddx, zp, w, wsq, cos_c, sin_c, sine_res, rhs_norms, real_work, acc)
+    return arrays, (np.zeros((n_extra, n1, n1)), np.zeros((n_extra, n1, n1)))
+
+
+def _kernel(c, w0, n_ord, extra):
+    """The recursion and the compositions (generated code, :mod:`orbits.series.kernels`) on
+    the arrays of :func:`_workspace`."""
+    arrays, (ecos, esin) = _workspace(w0, n_ord, extra.shape[0])
+    ct, st, _, _, _, zp, w, _, cos_c, sin_c, sine_res, rhs_norms, real_work, acc = arrays
+    n1, m = n_ord + 1, 2 * n_ord + 2
+    recursion, expand = kernels.functions()[:2]
     recursion(c.ctypes.data, n1, w0, *(a.ctypes.data for a in arrays), n1, m)
     w[n_ord] = 0.0
-    ecos, esin = np.zeros((extra.shape[0], n1, n1)), np.zeros((extra.shape[0], n1, n1))
     for e in range(extra.shape[0]):
         expand(extra[e].ctypes.data, n1, zp.ctypes.data, ct.ctypes.data, st.ctypes.data,
                ecos[e].ctypes.data, esin[e].ctypes.data, real_work.ctypes.data,

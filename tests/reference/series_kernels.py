@@ -7,6 +7,8 @@ import math
 import numba
 import numpy as np
 
+from orbits.series import lindstedt
+
 
 @numba.njit(cache=True, no_cpython_wrapper=True)  # called from compiled code only
 def _pair(zp, p, q, k, out):
@@ -108,26 +110,14 @@ def _expand(p, zp, ct, st, pcos, psin, real_work, acc):
 
 
 def _kernel(c, w0, n_ord, extra):
-    """Allocate, set order 1 (numpy), run the recursion and the compositions (numba)."""
-    m, n1 = 2 * n_ord + 2, n_ord + 1
-    arg = np.outer(2.0 * np.pi * np.arange(m) / m, np.arange(n1))
-    ct, st = np.cos(arg), np.sin(arg)
-    x, dx, ddx = np.zeros((n1, m)), np.zeros((n1, m)), np.zeros((n1, m))
-    zp = np.zeros((n1, n1, m), dtype=complex)          # zp[p, k] = [z^p]_k on the samples
-    zp[0, 0] = 1.0
-    x[1], dx[1], ddx[1] = ct[:, 1], -st[:, 1], -ct[:, 1]
-    zp[1, 1] = ct[:, 1] + 1j * st[:, 1]                # z_1 = x_1 - i y_1 / w0 = e^(i tau)
-    w, wsq = np.zeros(n1), np.zeros(n1)
-    w[0], wsq[0] = w0, w0 * w0
-    cos_c, sin_c = np.zeros((n1, n1)), np.zeros((n1, n1))
-    cos_c[1, 1] = 1.0
-    sine_res, rhs_norms = np.zeros(n1), np.zeros(n1)
-    work = np.zeros((3, m)), np.zeros(m, dtype=complex)
-    _recursion(c, w0, ct, st, x, dx, ddx, zp, w, wsq, cos_c, sin_c, sine_res, rhs_norms, *work)
+    """The recursion and the compositions (numba) on the package's arrays
+    (:func:`orbits.series.lindstedt._workspace`)."""
+    arrays, (ecos, esin) = lindstedt._workspace(w0, n_ord, extra.shape[0])
+    ct, st, _, _, _, zp, w, _, cos_c, sin_c, sine_res, rhs_norms, real_work, acc = arrays
+    _recursion(c, w0, *arrays)
     w[n_ord] = 0.0
-    ecos, esin = np.zeros((extra.shape[0], n1, n1)), np.zeros((extra.shape[0], n1, n1))
     for e in range(extra.shape[0]):
-        _expand(extra[e], zp, ct, st, ecos[e], esin[e], *work)
+        _expand(extra[e], zp, ct, st, ecos[e], esin[e], real_work, acc)
     return w, cos_c, sin_c, sine_res, rhs_norms, ecos, esin
 
 
