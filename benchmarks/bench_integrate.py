@@ -98,8 +98,11 @@ def kernel_call(state, period, tol, core=orbits.core):
     no_times, no_rows = np.empty(0), np.empty((0, n))
     abort = np.zeros(1, dtype=np.int64)
     package = core.__name__.rsplit(".", 1)[0]
-    fields = getattr(importlib.import_module(package + ".integrate.api"), "_field_arguments",
-                     None)  # the revision's own generated field, where it has one
+    try:  # the revision's own generated field, where it has one
+        fields = importlib.import_module(package + ".integrate.arguments").field_arguments
+    except ModuleNotFoundError:
+        fields = getattr(importlib.import_module(package + ".integrate.api"),
+                         "_field_arguments", None)
     try:
         single = importlib.import_module(core.__name__ + ".single")
     except ModuleNotFoundError:

@@ -79,7 +79,7 @@ def taylor_run(y0, t_end, mu, rtol, atol, max_steps, min_radius, field, abort, t
     """Integrate ``y0`` (float64 of 4, 6, 20 or 42 components, the caller's coordinates) from
     t = 0 to ``t_end`` by the generated stepper.
 
-    ``field`` is ``(kernels, params, origin)`` of :func:`orbits.integrate.api._field_arguments`
+    ``field`` is ``(kernels, params, origin)`` of :func:`orbits.integrate.arguments.field_arguments`
     (one tuple per model and tolerances: the frame recognises it by identity), ``abort`` the
     int64 flag read before every step.  ``times`` (sorted in the direction of integration) and
     ``samples`` ``(len(times), n)`` are C-contiguous float64 arrays, ``samples`` written in

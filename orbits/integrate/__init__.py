@@ -55,6 +55,8 @@ Modules
     :func:`propagate`, :func:`propagate_stm`, :func:`propagate_batch`,
     :func:`propagate_to_event` (the Taylor method's single runs need no numba; DOP853 and the
     batches load it).
+:mod:`.arguments`
+    The kernels a propagation calls and their arguments per model and tolerances.
 :mod:`.results`
     :class:`Propagation`, :class:`BatchPropagation`, :class:`Crossings`.
 :mod:`.interrupt`
@@ -66,8 +68,9 @@ Modules
 from ..plumbing.lazy import lazy_exports
 
 _EXPORTS = {
-    **dict.fromkeys(("propagate", "propagate_stm", "propagate_batch", "propagate_to_event",
-                     "LANES"), "api"),
+    **dict.fromkeys(("propagate", "propagate_stm", "propagate_batch", "propagate_to_event"),
+                    "api"),
+    "LANES": "arguments",
     **dict.fromkeys(("Propagation", "BatchPropagation", "Crossings"), "results"),
     **dict.fromkeys(("STATUS_MESSAGES", "SUCCESS", "MAX_STEPS", "STEP_UNDERFLOW", "COLLISION",
                      "NON_FINITE", "INTERRUPTED", "DEFAULT_RTOL", "DEFAULT_ATOL",

@@ -2,23 +2,20 @@
 
 A single Taylor propagation calls the generated stepper (:mod:`orbits.core.single`) and needs
 no numba; DOP853 and the batches are numba kernels (:mod:`orbits.core.kernels`), imported on
-their first use (:func:`_numba_kernels`)."""
+their first use (:func:`orbits.integrate.arguments.numba_kernels`)."""
 
-import functools
 import os
 from concurrent.futures import ThreadPoolExecutor, wait
 
 import numpy as np
 
 from ..core import single
-from ..core.generated import taylor_kernels
-from ..core.generated.llvm import announce_compile, simd_width
 from ..core.status import INTERRUPTED
-from ..model.problem import CR3BP
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from .limits import (COMPONENTS, DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS, DEFAULT_RTOL,
                      STATUS_MESSAGES, SUCCESS)
+from .arguments import LANES, field_arguments, lane_arguments, numba_kernels
 from .interrupt import batch_flag as _batch_flag, flag as _flag, handle_pending
 from .results import BatchPropagation, Crossings, _propagation
 from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
@@ -26,77 +23,7 @@ from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
                          _check_tolerances, _failure, _state_array, _with_identity)
 
 
-#: States per call of the Taylor batch's lane kernels: the host's SIMD width in doubles.
-LANES = simd_width()
 _SUCCESS_MESSAGE = STATUS_MESSAGES[SUCCESS]
-
-
-@functools.cache
-def _numba_kernels():
-    """:mod:`orbits.core.kernels`, imported on first use: numba's registries loaded with the
-    stopping signals held (:func:`orbits.core.registries.load_registries`), and the one line
-    on stderr (:func:`orbits.core.generated.llvm.announce_compile`) registered for a kernel
-    of :mod:`orbits.core` that really compiles (numba raises the ``numba:compile`` event only
-    after a cache miss; the generated kernels say it themselves)."""
-    from numba.core import event
-
-    from ..core import kernels
-    from ..core.registries import load_registries
-
-    class CompileNotice(event.Listener):
-        def on_start(self, ev):
-            disp = ev.data.get("dispatcher") if isinstance(ev.data, dict) else None
-            module = getattr(getattr(disp, "py_func", None), "__module__", "")
-            if module.startswith("orbits.core"):
-                announce_compile()
-
-        def on_end(self, ev):
-            pass
-
-    event.register("numba:compile", CompileNotice())
-    load_registries()
-    return kernels
-
-
-@functools.lru_cache(maxsize=64)
-def _model(mu, width):
-    """The CR3BP of vectors of ``width`` (4, 6, or with the STM 20, 42), its parameter vector
-    and the origin of its integration coordinates (L4)."""
-    stm = width in (20, 42)
-    model = CR3BP(mu, 2 if width in (4, 20) else 3)
-    return model, stm, taylor_kernels.parameter_vector(model), model.taylor_origin(stm)
-
-
-#: (mu, width, method, rtol, atol) -> the arguments of :func:`_field_arguments` (a dict
-#: lookup: building them again costs most of a microsecond, a visible part of a short run).
-_FIELDS = {}
-
-
-def _field_arguments(mu, width, method, rtol, atol):
-    """The generated field for the kernels of :mod:`orbits.core.kernels`: ``(kernels, params,
-    origin)`` for the Taylor method (the two orders of the tolerance pair), ``(address,
-    params, origin)`` of the order-1 kernel for DOP853; compiled on first use."""
-    key = (mu, width, method, rtol, atol)
-    out = _FIELDS.get(key)
-    if out is None:
-        model, stm, params, origin = _model(mu, width)
-        if method == "taylor":
-            kernel = taylor_kernels.stepper_kernels(model, stm, rtol, atol)
-        else:
-            kernel = taylor_kernels.field_kernel(model, stm)
-        if len(_FIELDS) >= 1024:  # a sweep over many mass ratios or tolerances
-            _FIELDS.clear()
-        out = _FIELDS[key] = (kernel, params, origin)
-    return out
-
-
-@functools.lru_cache(maxsize=64)
-def _lane_arguments(mu, width, rtol, atol):
-    """``(kernels, params, origin)`` of the lane kernels of the Taylor batch
-    (:func:`orbits.core.lanes.taylor_lanes`), :data:`LANES` states a call."""
-    model, stm, _, origin = _model(mu, width)
-    return (taylor_kernels.stepper_kernels(model, stm, rtol, atol, LANES),
-            taylor_kernels.lane_parameters(model, LANES), origin)
 
 
 def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, method, stm):
@@ -113,10 +40,10 @@ def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, 
     t_arr = _NO_TIMES if t_eval is None else t_eval
     samples = _NO_ROWS[width] if t_eval is None else np.empty((t_eval.shape[0], width))
     abort = _flag()
-    field = _field_arguments(mu, width, method, rtol, atol)
+    field = field_arguments(mu, width, method, rtol, atol)
     if method != "taylor":
         y_out = np.empty(width)
-        run = _numba_kernels().dop853_run
+        run = numba_kernels().dop853_run
     while True:
         if method == "taylor":
             status, t, steps, err, _, _, order, y_out, y_move = single.taylor_run(
@@ -335,11 +262,11 @@ def propagate_batch(states, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAUL
     err = np.empty(n_rows)
     if n_rows:
         if method == "taylor":  # on SIMD lanes, threads across groups of rows
-            kernel, field = _numba_kernels().taylor_batch, _lane_arguments(mu, width, rtol, atol)
+            kernel, field = numba_kernels().taylor_batch, lane_arguments(mu, width, rtol, atol)
             threads = min(workers, -(-n_rows // LANES))  # a group of lanes each at least
         else:
-            kernel = _numba_kernels().dop853_batch
-            field = _field_arguments(mu, width, method, rtol, atol)
+            kernel = numba_kernels().dop853_batch
+            field = field_arguments(mu, width, method, rtol, atol)
             threads = min(workers, n_rows)
         _run_slices(kernel, threads,
                     (y0s, np.ascontiguousarray(t_ends), y_outs, stats, t_out, err),
@@ -432,7 +359,7 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
     while True:
         status, t, steps, err, _, found, order, y_out, _ = single.taylor_run(
             y0, t_max, mu, rtol, atol, max_steps, min_radius,
-            _field_arguments(mu, width, "taylor", rtol, atol), abort,
+            field_arguments(mu, width, "taylor", rtol, atol), abort,
             event=(comp, value, int(direction), count, ev_t, ev_y))
         if status != INTERRUPTED:
             break

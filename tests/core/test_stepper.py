@@ -14,7 +14,7 @@ from reference import taylor_stepper as reference
 from orbits.core import single
 from orbits.core.status import COLLISION, INTERRUPTED, MAX_STEPS, SUCCESS
 from orbits.integrate import propagate, propagate_stm, propagate_to_event
-from orbits.integrate.api import _field_arguments
+from orbits.integrate.arguments import field_arguments
 
 MASS_RATIOS = (0.012150585609624, 0.001, 0.0385, 0.3)
 #: (rtol, atol): equal, and apart so that a run switches between the two orders (few pairs:
@@ -31,7 +31,7 @@ def _generated(mu, y0, t_end, rtol, atol, times, event, max_steps, min_radius, a
     samples, ev_t, ev_y = out = _outputs(y0.shape[0], times, event[3])
     *result, y_out, y_move = single.taylor_run(
         y0, t_end, mu, rtol, atol, max_steps, min_radius,
-        _field_arguments(mu, y0.shape[0], "taylor", rtol, atol),
+        field_arguments(mu, y0.shape[0], "taylor", rtol, atol),
         np.array([abort], dtype=np.int64), times, samples, (*event, ev_t, ev_y))
     return tuple(result), [y_out, y_move, *out]
 
@@ -42,7 +42,7 @@ def _hand_written(mu, y0, t_end, rtol, atol, times, event, max_steps, min_radius
     samples, ev_t, ev_y = out = _outputs(n, times, event[3])
     result = reference.taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius,
                                   y_out, y_move, samples, *event, ev_t, ev_y,
-                                  *_field_arguments(mu, n, "taylor", rtol, atol),
+                                  *field_arguments(mu, n, "taylor", rtol, atol),
                                   np.array([abort], dtype=np.int64))
     return result, [y_out, y_move, *out]
 

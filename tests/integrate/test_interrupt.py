@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from orbits.core import single
-from orbits.integrate import api
+from orbits.integrate import arguments
 from orbits.integrate import (INTERRUPTED, STATUS_MESSAGES, SUCCESS, interrupt, propagate,
                               propagate_batch, propagate_to_event)
 from reference import EARTH_MOON
@@ -37,7 +37,7 @@ def _signalled_once(monkeypatch, name, cut=1):
     its first ``cut`` calls (the slices of a batch's first pass, in their threads) wait until
     the watcher has set the flag they were given before they start.  Returns the list of the
     statuses the kernel gives (a batch's: the status column of its slice)."""
-    module = single if name == "taylor_run" else api._numba_kernels()
+    module = single if name == "taylor_run" else arguments.numba_kernels()
     real, statuses, lock, calls = getattr(module, name), [], threading.Lock(), []
 
     def wrapper(*args, **kwargs):

@@ -280,7 +280,7 @@ def taylor_run(y0, t_end, mu, rtol, atol, times, max_steps, min_radius, y_out, y
                samples, ev_comp, ev_value, ev_dir, ev_max, ev_t, ev_y, kernels, params, origin,
                abort):
     """One run of :func:`taylor` on the generated field (``kernels, params, origin`` of
-    :func:`orbits.integrate.api._field_arguments`); the state reached and its move from ``y0``
+    :func:`orbits.integrate.arguments.field_arguments`); the state reached and its move from ``y0``
     are written into ``y_out`` and ``y_move``."""
     n = y0.shape[0]
     return taylor((kernels, params), positions(n), origin, y0, t_end, mu, rtol, atol,
