@@ -4,9 +4,9 @@ Numba fills its typing and target registries on the first call of any kernel in 
 (importing its implementation modules, about 0.6 s).  A ``KeyboardInterrupt`` that stops one of
 those imports half-way is not undone: the next call imports the module again, its
 registrations collide, and every later kernel call in the process fails ("duplicate
-registration").  :func:`load_registries` runs the load at the public entry points (the first
-propagation, the series builders) with the Python handlers of SIGINT, SIGTERM and SIGHUP held,
-and runs them when it is done.
+registration").  :func:`load_registries` runs the load before the first numba kernel is
+called (:func:`orbits.integrate.arguments.numba_kernels`, the torus builder) with the Python
+handlers of SIGINT, SIGTERM and SIGHUP held, and runs them when it is done.
 """
 
 import signal

@@ -29,7 +29,6 @@ position components (the collision guard).  The arguments are those of
 :func:`orbits.core.single.taylor_run`, which calls it.
 """
 
-import llvmlite
 from llvmlite import ir
 
 from ..status import COLLISION, INTERRUPTED, MAX_STEPS, NON_FINITE, STEP_UNDERFLOW, SUCCESS
@@ -438,8 +437,3 @@ def emit_ir():
     module = ir.Module(name="taylor_stepper")
     _stepper(module)
     return str(module)
-
-
-def version():
-    """What the stepper's code depends on besides this file: the llvmlite that prints it."""
-    return llvmlite.__version__
