@@ -12,8 +12,10 @@ short family at eps = 0.1, from ``orbits.build_model``):
    digits); and vs scipy's ``solve_ivp(method="DOP853")`` at rtol = atol = 1e-12 (target
    >= 600x with an error no larger than scipy's: our loosest tolerance whose error is at most
    scipy's).  Our rtol is relative to |X - X_L4| (the Taylor method runs in L4-centred
-   coordinates), heyoka's to |X|.  A second row per tolerance times our compiled kernel
-   called directly, to show what the Python side (validation, result object) costs;
+   coordinates), heyoka's to |X|.  Per tolerance a second row times a ``Propagator`` made
+   once (settings validated once, as heyoka's integrator object is made once), a third our
+   compiled kernel called directly, to show what the Python side (validation, result object)
+   costs;
 2. state + STM over one period: ours vs heyoka's variational integrator (``var_ode_sys``);
 3. a batch of 1000 and of 100000 states near the long orbit, one period each:
    ``propagate_batch`` (SIMD lanes, threads over groups of rows, ``workers`` = the usable
@@ -41,7 +43,7 @@ from orbits.model import cr3bp, systems
 import importlib
 
 import orbits.core
-from orbits.integrate import propagate, propagate_batch, propagate_stm
+from orbits.integrate import Propagator, propagate, propagate_batch, propagate_stm
 from orbits.integrate.limits import DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS
 from orbits.integrate.api import _usable_cores
 
@@ -109,7 +111,13 @@ def kernel_call(state, period, tol, core=orbits.core):
         single = None
     if single is not None:
         field = fields(MU, n, "taylor", tol, tol)
-        return lambda: single.taylor_run(y0, period, MU, tol, tol, DEFAULT_MAX_STEPS,
+        try:  # a list where the revision's run packs one (an older one reads an array)
+            start = y0.tolist()
+            single.taylor_run(start, 0.0, MU, tol, tol, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS,
+                              field, abort)
+        except AttributeError:
+            start = y0
+        return lambda: single.taylor_run(start, period, MU, tol, tol, DEFAULT_MAX_STEPS,
                                          DEFAULT_MIN_RADIUS, field, abort)
     kern = importlib.import_module(core.__name__ + ".kernels")
     y_out, y_move = np.empty(n), np.empty(n)
@@ -161,14 +169,18 @@ def single_period(label, state, period):
     ref, how = reference(state, period)
     print(f"  reference: {how}")
     ours = {}
+    held = {}
     theirs = {}
     kernel_only = {}
     for tol in TOLS:
         func = lambda tol=tol: propagate(state, period, MU, rtol=tol, atol=tol)  # noqa: E731
         error = err(func().state, ref)
+        prop = Propagator(MU, rtol=tol, atol=tol)
+        own = lambda prop=prop: prop.propagate(state, period)  # noqa: E731
         kernel = kernel_call(state, period, tol)
         if hy is None:
-            ours[tol], kernel_only[tol] = ((t, error) for t in paired_times([func, kernel]))
+            ours[tol], held[tol], kernel_only[tol] = (
+                (t, error) for t in paired_times([func, own, kernel]))
             continue
         ta = hy.taylor_adaptive(hy_system(MU), list(state), tol=tol)
 
@@ -177,25 +189,30 @@ def single_period(label, state, period):
             ta.state[:] = state
             ta.propagate_until(period)
         run()
-        t_o, t_k, t_h = paired_times([func, kernel, run])
+        t_o, t_p, t_k, t_h = paired_times([func, own, kernel, run])
         ours[tol] = (t_o, error)
+        held[tol] = (t_p, error)
         kernel_only[tol] = (t_k, error)
         theirs[tol] = (t_h, err(ta.state, ref))
     for tol in TOLS:
         t_h = theirs.get(tol, (None,))[0]
         row(f"ours   taylor tol {tol:g}", *ours[tol], base=t_h)
+        row("  ours, a Propagator (settings validated once)", *held[tol], base=t_h)
         row("  ours, the kernel alone (no validation)", *kernel_only[tol], base=t_h)
         if tol in theirs:
             row(f"heyoka taylor tol {tol:g}", *theirs[tol])
     if theirs:
-        # equal accuracy: each of our runs against heyoka's fastest run at least as accurate
-        for tol, (t_o, e_o) in ours.items():
-            ok = [t for t, e in theirs.values() if e <= e_o]
-            if ok:
-                print(f"  equal accuracy (err <= {e_o:.2e}): ours {t_o * 1e6:.1f} us, heyoka "
-                      f"{min(ok) * 1e6:.1f} us -> {min(ok) / t_o:.2f}x")
-            else:
-                print(f"  equal accuracy (err <= {e_o:.2e}): heyoka never reaches it")
+        # equal accuracy: for each error level reached, the fastest of our runs at least as
+        # accurate against the fastest of heyoka's
+        for name, runs in (("propagate", ours), ("Propagator", held)):
+            for tol, (_, e_o) in runs.items():
+                t_o = min(t for t, e in runs.values() if e <= e_o)
+                ok = [t for t, e in theirs.values() if e <= e_o]
+                if ok:
+                    print(f"  equal accuracy (err <= {e_o:.2e}), {name}: ours {t_o * 1e6:.1f} us, "
+                          f"heyoka {min(ok) * 1e6:.1f} us -> {min(ok) / t_o:.2f}x")
+                else:
+                    print(f"  equal accuracy (err <= {e_o:.2e}), {name}: heyoka never reaches it")
     sp = lambda: solve_ivp(lambda t, y: cr3bp.acceleration(y, MU), (0.0, period),  # noqa: E731
                            state, method="DOP853", rtol=1e-12, atol=1e-12)
     sol = sp()

@@ -36,7 +36,7 @@ _EXPORTS = {
     "propagate_to_event": "integrate",
     "follow_spatial_family": "continuation", "follow_axial_family": "continuation",
     "propagate": "integrate", "propagate_batch": "integrate", "propagate_stm": "integrate",
-    "Propagation": "integrate", "BatchPropagation": "integrate",
+    "Propagation": "integrate", "BatchPropagation": "integrate", "Propagator": "integrate",
     "closure_error": "periodic", "correct_orbit": "periodic", "verify_orbit": "periodic",
     "PeriodicOrbit": "periodic", "Stability": "periodic", "Verification": "periodic",
     "build_model": "series.models", "SeriesOrbit": "series.verdict",

@@ -55,6 +55,9 @@ Modules
     :func:`propagate`, :func:`propagate_stm`, :func:`propagate_batch`,
     :func:`propagate_to_event` (the Taylor method's single runs need no numba; DOP853 and the
     batches load it).
+:mod:`.propagator`
+    :class:`Propagator`: single-state propagations whose settings are validated once, what
+    :func:`propagate` and :func:`propagate_stm` run.
 :mod:`.arguments`
     The kernels a propagation calls and their arguments per model and tolerances.
 :mod:`.results`
@@ -70,7 +73,7 @@ from ..plumbing.lazy import lazy_exports
 _EXPORTS = {
     **dict.fromkeys(("propagate", "propagate_stm", "propagate_batch", "propagate_to_event"),
                     "api"),
-    "LANES": "arguments",
+    "LANES": "arguments", "Propagator": "propagator",
     **dict.fromkeys(("Propagation", "BatchPropagation", "Crossings"), "results"),
     **dict.fromkeys(("STATUS_MESSAGES", "SUCCESS", "MAX_STEPS", "STEP_UNDERFLOW", "COLLISION",
                      "NON_FINITE", "INTERRUPTED", "DEFAULT_RTOL", "DEFAULT_ATOL",
@@ -80,4 +83,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, ("api", "interrupt", "limits",
-                                                         "results", "validation"))
+                                                         "propagator", "results", "validation"))

@@ -1,7 +1,7 @@
 """The propagation functions: validated calls of the kernels of :mod:`orbits.core`.
 
-A single Taylor propagation calls the generated stepper (:mod:`orbits.core.single`) and needs
-no numba; DOP853 and the batches are numba kernels (:mod:`orbits.core.kernels`), imported on
+A single propagation is a :class:`~.propagator.Propagator`'s (kept per settings); a Taylor one
+calls the generated stepper (:mod:`orbits.core.single`) and needs no numba; DOP853 and the batches are numba kernels (:mod:`orbits.core.kernels`), imported on
 their first use (:func:`orbits.integrate.arguments.numba_kernels`)."""
 
 import os
@@ -14,67 +14,13 @@ from ..core.status import INTERRUPTED
 from ..plumbing import checks
 from ..plumbing.errors import InputError, NumericalFailure
 from .limits import (COMPONENTS, DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS, DEFAULT_RTOL,
-                     STATUS_MESSAGES, SUCCESS)
+                     SUCCESS)
 from .arguments import LANES, field_arguments, lane_arguments, numba_kernels
 from .interrupt import batch_flag as _batch_flag, flag as _flag, handle_pending
-from .results import BatchPropagation, Crossings, _propagation
-from .validation import (_NO_ROWS, _NO_TIMES, _check_duration,
-                         _check_limits, _check_method, _check_mu, _check_times,
-                         _check_tolerances, _failure, _state_array, _with_identity)
-
-
-_SUCCESS_MESSAGE = STATUS_MESSAGES[SUCCESS]
-
-
-def _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, method, stm):
-    method = _check_method(method)
-    x0 = _state_array(state)
-    mu = _check_mu(mass_ratio)
-    t_end = _check_duration(duration)
-    rtol, atol, note = _check_tolerances(rtol, atol, method)
-    max_steps, min_radius = _check_limits(max_steps, min_radius)
-    t_eval = _check_times(times, t_end)
-    n = x0.shape[0]
-    y0 = _with_identity(x0) if stm else x0
-    width = y0.shape[0]
-    t_arr = _NO_TIMES if t_eval is None else t_eval
-    samples = _NO_ROWS[width] if t_eval is None else np.empty((t_eval.shape[0], width))
-    abort = _flag()
-    field = field_arguments(mu, width, method, rtol, atol)
-    if method != "taylor":
-        y_out = np.empty(width)
-        run = numba_kernels().dop853_run
-    while True:
-        if method == "taylor":
-            status, t, steps, err, _, _, order, y_out, y_move = single.taylor_run(
-                y0, t_end, mu, rtol, atol, max_steps, min_radius, field, abort, t_eval, samples)
-        else:
-            status, t, steps, rejected, nfev, _ = run(
-                y0, t_end, mu, rtol, atol, t_arr, max_steps, min_radius, y_out, samples, *field,
-                abort)
-        if status != INTERRUPTED:
-            break
-        handle_pending()  # KeyboardInterrupt, say, raised here
-        abort[0] = 0  # the handler returned: again
-    if method == "taylor":
-        rejected, nfev = 0, steps
-        move = y_move[:n].copy() if stm else y_move
-    else:
-        err, order = None, 0
-        move = y_out[:n] - x0
-    if status != SUCCESS:
-        raise _failure(status, t, y_out, n, steps, rejected, nfev, stm)
-    traj = stm_traj = None
-    if t_eval is not None:
-        traj = samples[:, :n].copy() if stm else samples
-        stm_traj = samples[:, n:].reshape(-1, n, n).copy() if stm else None
-    return _propagation({
-        "state": y_out[:n].copy() if stm else y_out, "time": t_end, "steps": steps,
-        "rejected": rejected, "evaluations": nfev, "times": t_eval, "trajectory": traj,
-        "stm": y_out[n:].reshape(n, n).copy() if stm else None, "stm_trajectory": stm_traj,
-        "status": SUCCESS, "message": _SUCCESS_MESSAGE + note,
-        "error_estimate": err, "rtol": rtol, "atol": atol, "method": method, "order": order,
-        "displacement": move})
+from .propagator import propagator
+from .results import BatchPropagation, Crossings
+from .validation import (_IDENTITY, _check_duration, _check_limits, _check_method, _check_mu,
+                         _check_tolerances, _failure, _state_values)
 
 
 def propagate(state, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, times=None,
@@ -119,8 +65,8 @@ def propagate(state, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
         When a guard stops the integration; ``reached`` holds ``status``, ``time``, ``state``,
         ``steps``, ``rejected``, ``evaluations``.
     """
-    return _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, method,
-                False)
+    return propagator(mass_ratio, rtol, atol, max_steps, min_radius, method, False).propagate(
+        state, duration, times)
 
 
 def propagate_stm(state, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, times=None,
@@ -132,8 +78,8 @@ def propagate_stm(state, duration, mass_ratio, rtol=DEFAULT_RTOL, atol=DEFAULT_A
     result as in :func:`propagate`; the result also has ``stm`` and, with ``times``,
     ``stm_trajectory``.
     """
-    return _run(state, duration, mass_ratio, rtol, atol, times, max_steps, min_radius, method,
-                True)
+    return propagator(mass_ratio, rtol, atol, max_steps, min_radius, method, True).propagate(
+        state, duration, times)
 
 
 def _usable_cores():
@@ -337,8 +283,8 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
         When a guard stops the run, or fewer than ``count`` crossings occur before
         ``max_time`` (``reached`` then holds ``times`` and ``states`` of those found).
     """
-    x0 = _state_array(state)
-    n = x0.shape[0]
+    y0 = _state_values(state)
+    n = len(y0)
     mu = _check_mu(mass_ratio)
     comp = _check_component(component, n)
     value = checks.check_number("value", value)
@@ -351,8 +297,9 @@ def propagate_to_event(state, mass_ratio, component, value, direction=0, max_tim
     rtol, atol, _ = _check_tolerances(rtol, atol, "taylor")
     max_steps, min_radius = _check_limits(max_steps, min_radius)
     stm = checks.check_flag("stm", stm)
-    y0 = _with_identity(x0) if stm else x0
-    width = y0.shape[0]
+    if stm:
+        y0 = y0 + _IDENTITY[n]
+    width = len(y0)
     ev_t = np.empty(count)
     ev_y = np.empty((count, width))
     abort = _flag()

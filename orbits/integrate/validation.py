@@ -50,6 +50,21 @@ def _state_array(state, name="state"):
     return np.ascontiguousarray(arr)
 
 
+_F64 = np.dtype(np.float64)
+
+
+def _state_values(state, name="state"):
+    """A finite planar (4) or spatial (6) state as a list of floats, what the generated
+    stepper packs (:func:`orbits.core.single.taylor_run`); fast path for a float64 array
+    (the sum of finite numbers is finite unless it overflows, then each is checked)."""
+    if type(state) is np.ndarray and state.dtype is _F64 and state.ndim == 1 and \
+            (state.shape[0] == 4 or state.shape[0] == 6):
+        values = state.tolist()
+        if math.isfinite(sum(values)) or all(map(math.isfinite, values)):
+            return values
+    return _state_array(state, name).tolist()
+
+
 def _check_limits(max_steps, min_radius):
     if not (type(max_steps) is int and 1 <= max_steps <= checks.INT64_MAX):
         max_steps = checks.check_integer("max_steps", max_steps, low=1)
@@ -85,12 +100,8 @@ def _check_times(times, duration):
     return np.ascontiguousarray(arr, dtype=float)
 
 
-def _with_identity(state):
-    n = state.shape[0]
-    y0 = np.empty(n + n * n)
-    y0[:n] = state
-    y0[n:] = np.eye(n).ravel()
-    return y0
+#: The identity matrix row-major as a list, by state size (the STM's initial value).
+_IDENTITY = {n: np.eye(n).ravel().tolist() for n in (4, 6)}
 
 
 def _failure(status, time, y, n, steps, rejected, evaluations, stm):

@@ -252,7 +252,7 @@ def test_looped_kernel_is_bit_identical_to_reference(spatial, stm, p):
     dec = decompose(cr3bp_centred(spatial, stm))
     w = gl.simd_width()
     x0 = np.stack([_state(spatial, stm, i % 4) * (1 + 0.01 * i) for i in range(w)], axis=1)
-    want = taylor_coefficients(dec, x0, p, [MU])
+    want = taylor_coefficients(dec, x0, p, [MU], looped=True)
     kern = gl.build(dec, p, w, looped=True)
     X = np.zeros((dec.n, p + 1, w))
     X[:, 0] = x0
@@ -386,3 +386,18 @@ def test_cache_directory_falls_back_when_unwritable(tmp_path, monkeypatch):
     assert not [f for f in os.listdir(path) if f.startswith(".tmp-")]  # atomic: no leftovers
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))  # now the user cache works
     assert cache.directory() == str(tmp_path / "xdg" / "l4orbits-generated")
+
+
+def test_split_sums_are_the_straight_kernels_and_not_the_looped_ones():
+    """The straight-line kernels sum each recurrence in two chains (``split``), the looped ones
+    in one: the programs differ by an addition per sum of four terms or more, and so do their
+    coefficients, in the last bits (the split form's accuracy against mpmath:
+    ``test_coefficients_match_mpmath``)."""
+    dec = decompose(cr3bp_centred(False, False))
+    assert len(program(dec, 10)) > len(program(dec, 10, split=False))
+    assert len(program(dec, 3)) == len(program(dec, 3, split=False))  # no sum of four terms
+    x0 = np.stack([_state(False, False, i) for i in range(4)], axis=1)
+    split = taylor_coefficients(dec, x0, 15, [MU])
+    chain = taylor_coefficients(dec, x0, 15, [MU], looped=True)
+    assert not np.array_equal(split, chain)
+    np.testing.assert_allclose(split, chain, rtol=1e-12, atol=0.0)

@@ -32,12 +32,12 @@ def own_sigint_handler():
 
 
 def _signalled_once(monkeypatch, name, cut=1):
-    """Wrap the kernel ``name`` (the single Taylor run of ``orbits.core.single``, or a numba
+    """Wrap the kernel ``name`` (a single Taylor run of ``orbits.core.single``, or a numba
     entry point of ``orbits.core.kernels``): its first call sends SIGINT to this process, and
     its first ``cut`` calls (the slices of a batch's first pass, in their threads) wait until
     the watcher has set the flag they were given before they start.  Returns the list of the
     statuses the kernel gives (a batch's: the status column of its slice)."""
-    module = single if name == "taylor_run" else arguments.numba_kernels()
+    module = single if name in ("taylor_run", "state_run") else arguments.numba_kernels()
     real, statuses, lock, calls = getattr(module, name), [], threading.Lock(), []
 
     def wrapper(*args, **kwargs):
@@ -63,12 +63,15 @@ def test_the_main_thread_has_a_watcher():
     assert interrupt._pipe is not None and interrupt.FLAG[0] == 0
 
 
-@pytest.mark.parametrize("method, name", [("taylor", "taylor_run"), ("DOP853", "dop853_run")])
-def test_a_handler_that_returns_gets_the_uninterrupted_result(method, name, monkeypatch,
+@pytest.mark.parametrize("method, name, start", [
+    ("taylor", "state_run", NEAR_L4),  # an array: the compiled entry
+    ("taylor", "taylor_run", list(NEAR_L4)),  # anything else: validated in Python
+    ("DOP853", "dop853_run", NEAR_L4)])
+def test_a_handler_that_returns_gets_the_uninterrupted_result(method, name, start, monkeypatch,
                                                               own_sigint_handler):
-    expected = propagate(NEAR_L4, 50.0, EARTH_MOON, method=method)
+    expected = propagate(start, 50.0, EARTH_MOON, method=method)
     statuses = _signalled_once(monkeypatch, name)
-    got = propagate(NEAR_L4, 50.0, EARTH_MOON, method=method)
+    got = propagate(start, 50.0, EARTH_MOON, method=method)
     assert statuses == [INTERRUPTED, SUCCESS] and own_sigint_handler == [signal.SIGINT]
     assert np.array_equal(got.state, expected.state) and got.steps == expected.steps
     assert interrupt.FLAG[0] == 0

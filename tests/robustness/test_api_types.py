@@ -32,7 +32,8 @@ BEAM = dict(thickness_ratio=0.1, modes=2, shear_coefficient=0.85, poisson=0.3)
 TOLS = dict(rtol=1e-13, atol=1e-13)
 
 #: name -> (target, valid keyword arguments, the integer parameters).  A target is
-#: "package.module:function", or "model:method" / "vertical:method" for a series model's.
+#: "package.module:function", or "model:method" / "vertical:method" for a series model's,
+#: "propagator:method" for a Propagator's.
 CASES = {
     "build_model": ("orbits:build_model", dict(mass_ratio=MU, family="long", order=3,
                                                master="tangential"), {"order"}),
@@ -99,6 +100,11 @@ CASES = {
     "propagate_stm": ("orbits:propagate_stm", dict(
         state=S4, duration=1.0, mass_ratio=MU, times=[0.5], max_steps=1000, min_radius=1e-6,
         method="taylor", **TOLS), {"max_steps"}),
+    "Propagator": ("orbits:Propagator", dict(
+        mass_ratio=MU, max_steps=1000, min_radius=1e-6, method="taylor", stm=False, **TOLS),
+        {"max_steps"}),
+    "Propagator.propagate": ("propagator:propagate", dict(
+        state=S4, duration=1.0, times=[0.5]), ()),
     "propagate_batch": ("orbits:propagate_batch", dict(
         states=np.array([S4, S4]), duration=1.0, mass_ratio=MU, stm=False, max_steps=1000,
         min_radius=1e-6, raise_on_failure=True, method="taylor", workers=1, **TOLS),
@@ -178,6 +184,10 @@ def _resolve(target):
         model = (orbits.build_model(MU, "long", order=3) if where == "model"
                  else orbits.build_vertical_model(MU, order=3))
         return getattr(model, name)
+    if where == "propagator":
+        import orbits
+
+        return getattr(orbits.Propagator(MU, **TOLS), name)
     return getattr(importlib.import_module(where), name)
 
 

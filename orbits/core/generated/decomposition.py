@@ -234,19 +234,33 @@ class _Builder:
 
 
 def _dot(b, terms, acc=None):
-    """acc + sum over (x, y) in terms of x * y, in order, one fused multiply-add per term
-    (zeros skipped)."""
-    for x, y in terms:
-        acc = b.fma(x, y, acc)
-    return acc
+    """acc + sum over (x, y) in terms of x * y, one fused multiply-add per term (zeros
+    skipped), in order; with the builder's ``split`` and four terms or more, the terms
+    alternately into two sums (``acc`` the first's start) added at the end: two chains of
+    dependent operations whose latencies overlap (faster on the Taylor kernels' long sums,
+    ``python benchmarks/bench_integrate.py``; the rounding changes by a few ulp)."""
+    terms = [(x, y) for x, y in terms if x is not None and y is not None]
+    if not b.split or len(terms) < 4:
+        for x, y in terms:
+            acc = b.fma(x, y, acc)
+        return acc
+    other = None
+    for i, (x, y) in enumerate(terms):
+        if i % 2:
+            other = b.fma(x, y, other)
+        else:
+            acc = b.fma(x, y, acc)
+    return b.add(acc, other)
 
 
-def program(dec, p, tables=False):
+def program(dec, p, tables=False, split=True):
     """The straight-line program of the Taylor coefficients of ``dec`` to order ``p``.
 
     With ``tables``, also the value of every slot's coefficients (``c[slot][k]``, None for an
     exact zero) and of the per-slot quantities of order 0 that later orders reuse (``aux``):
-    what a program continued to higher orders needs.
+    what a program continued to higher orders needs.  ``split``: the sums of the recurrences
+    in two chains (:func:`_dot`); without, one chain each, the order of the looped form
+    (:mod:`.ir`).
 
     Returns
     -------
@@ -258,6 +272,7 @@ def program(dec, p, tables=False):
         ``("select", t, a, b)`` (a where t <= 0, else b); ``("store", i, k, v)`` X[i, k] = v.
     """
     b = _Builder()
+    b.split = split
     ops, inv = dec.ops, dec.invariant
     ns = len(ops)
     c = [[None] * p for _ in range(ns)]  # c[slot][k]: value of the k-th coefficient
@@ -338,9 +353,7 @@ def _level(b, entry, s, k, c, aux):
         if k == 0:
             r = b.div(x[0], y[0])
         else:
-            acc = x[k]
-            for j in range(1, k + 1):
-                acc = b.fma(b.neg(y[j]), c[s][k - j], acc)
+            acc = _dot(b, [(b.neg(y[j]), c[s][k - j]) for j in range(1, k + 1)], x[k])
             r = b.div(acc, y[0])
     elif op == "sqrt":
         x = c[a[0]]
@@ -358,20 +371,16 @@ def _level(b, entry, s, k, c, aux):
         if k == 0:
             r = b.pow0(x[0], v)
         else:
-            acc = None
-            for j in range(k):
-                w = v * (k - j) - j
-                acc = b.fma(b.mul(b.const(w), x[k - j]), c[s][j], acc)
+            acc = _dot(b, [(b.mul(b.const(v * (k - j) - j), x[k - j]), c[s][j])
+                           for j in range(k)])
             r = b.div(acc, b.mul(b.const(k), x[0])) if acc is not None else None
     elif op == "powm1":
         sv, uv = c[a[0]], c[a[1]]
         if k == 0:
             r, aux[s] = _powm1_zeroth(b, sv[0], uv[0], v)
         else:
-            acc = b.mul(b.const(v * k), uv[k])
-            for j in range(k):
-                w = v * (k - j) - j
-                acc = b.fma(b.mul(b.const(w), uv[k - j]), c[s][j], acc)
+            acc = _dot(b, [(b.mul(b.const(v * (k - j) - j), uv[k - j]), c[s][j])
+                           for j in range(k)], b.mul(b.const(v * k), uv[k]))
             r = b.div(acc, b.mul(b.const(k), aux[s])) if acc is not None else None
     elif op == "offset_sum":
         x, tot, fs = c[a[0]], c[a[1]], [c[f] for f in a[2:]]
@@ -388,11 +397,8 @@ def _level(b, entry, s, k, c, aux):
     elif op == "dot":
         # j-major: every pair's term j before any term j + 1 (the looped form's order)
         pairs = [(c[a[2 * i]], c[a[2 * i + 1]], sg) for i, sg in enumerate(v)]
-        r = None
-        for j in range(k + 1):
-            for x, y, sg in pairs:
-                if x[j] is not None and y[k - j] is not None:
-                    r = b.fma(x[j] if sg > 0 else b.neg(x[j]), y[k - j], r)
+        r = _dot(b, [(x[j] if sg > 0 else b.neg(x[j]), y[k - j]) for j in range(k + 1)
+                     for x, y, sg in pairs if x[j] is not None and y[k - j] is not None])
     elif op == "select":
         t, x, y = c[a[0]], c[a[1]], c[a[2]]
         if x[k] is None and y[k] is None:

@@ -87,13 +87,14 @@ def emit_ir(dec, p, width, name, columns=None, looped=False):
     ``looped``: orders 0..2 straight-line, the orders from 3 on in a loop over the order whose
     body runs each slot's recurrence with its sums as loops, over a coefficient table on the
     stack (:class:`_Looped`).  The same operations in the same order as the straight-line
-    program: bit-identical results, in code whose size does not grow with the order.
+    program with one chain per sum (``program(..., split=False)``): bit-identical results, in
+    code whose size does not grow with the order.
     """
     stride = (columns or p + 1) * width
     k0 = 3
     if not looped or p <= k0:
         return _module(name, width, _straight(program(dec, p), width, stride)[0])
-    code, c, aux = program(dec, k0, tables=True)
+    code, c, aux = program(dec, k0, tables=True, split=False)
     lines, val = _straight(code, width, stride)
     body = _Looped(dec, p, width, stride, val, c, aux, lines, k0).emit()
     return _module(name, width, body)

@@ -108,9 +108,10 @@ def run_program(code, X, params):
     return X
 
 
-def taylor_coefficients(dec, x0, p, params=()):
+def taylor_coefficients(dec, x0, p, params=(), looped=False):
     """Normalised Taylor coefficients ``X[i, k] = x_i^(k) / k!`` to order ``p`` of the solution
-    through ``x0``, by the reference evaluator.
+    through ``x0``, by the reference evaluator: of the straight-line kernel, or with
+    ``looped`` of the looped one (one chain per sum, :func:`~.decomposition.program`).
 
     Parameters
     ----------
@@ -131,5 +132,5 @@ def taylor_coefficients(dec, x0, p, params=()):
     par = np.broadcast_to(par, (len(dec.params), m))
     X = np.zeros((dec.n, p + 1, m))
     X[:, 0] = x0
-    run_program(program(dec, p), X, par)
+    run_program(program(dec, p, split=not looped), X, par)
     return X[:, :, 0] if single else X

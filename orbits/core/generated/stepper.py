@@ -17,8 +17,9 @@ without the STM.  Signature (C ABI)::
     int64 taylor_stepper(double *frame, int64 *pointers)
 
 returning the status (:mod:`orbits.core.status`).  ``frame`` holds 20 eight-byte slots:
-the doubles :data:`FLOATS`, then the int64 :data:`INTS`, then what the run returns, the
-doubles ``t`` and the error estimate and the int64 steps, samples written, crossings and
+the arguments :data:`CALL` that change from run to run, then the :data:`SETTINGS` of a model,
+tolerances and guards (each a double ``"d"`` or an int64 ``"q"``), then what the run returns,
+the doubles ``t`` and the error estimate and the int64 steps, samples written, crossings and
 largest order.  ``pointers`` holds the addresses :data:`POINTERS` of C-contiguous arrays:
 ``y0``, ``y_out``, ``y_move`` ``(n,)``, ``times`` ``(n_times,)``, ``samples`` ``(n_times,
 n)``, ``ev_t`` ``(ev_max,)``, ``ev_y`` ``(ev_max, n)``, ``kernels`` int64 ``[address at
@@ -38,13 +39,15 @@ NAME = "taylor_stepper"
 
 _EPS = 2.220446049250313e-16
 
-#: The frame's double slots, in order (then the int64 slots :data:`INTS`).
-FLOATS = ("t_end", "mu", "rtol", "atol", "min_radius", "ev_value")
-#: The frame's int64 slots, after :data:`FLOATS`.
-INTS = ("n", "n_times", "max_steps", "ev_comp", "ev_dir", "ev_max", "columns", "npos")
+#: The frame's first slots, (name, struct code): the arguments of one run.
+CALL = (("t_end", "d"), ("ev_value", "d"), ("n_times", "q"), ("ev_comp", "q"), ("ev_dir", "q"),
+        ("ev_max", "q"))
+#: The slots after :data:`CALL`: the settings that many runs share.
+SETTINGS = (("mu", "d"), ("rtol", "d"), ("atol", "d"), ("min_radius", "d"), ("max_steps", "q"),
+            ("n", "q"), ("columns", "q"), ("npos", "q"))
 #: The slot of the first result (``t``; then the error estimate, steps, samples written,
 #: crossings and largest order).
-RESULTS = len(FLOATS) + len(INTS)
+RESULTS = len(CALL) + len(SETTINGS)
 #: The arrays whose addresses ``pointers`` holds, in order.
 POINTERS = ("y0", "times", "y_out", "y_move", "samples", "ev_t", "ev_y", "kernels", "params",
             "origin", "abort", "X", "work")
@@ -191,8 +194,8 @@ def _stepper(module):
     fn, args = function(module, NAME, I64, [("frame", PTR), ("pointers", PTR)])
     c = Code(fn)
     frame = args["frame"]
-    a = {name: c.load(frame, i64(j)) for j, name in enumerate(FLOATS)}
-    a.update({name: c.load(frame, i64(len(FLOATS) + j), I64) for j, name in enumerate(INTS)})
+    a = {name: c.load(frame, i64(j), F64 if code == "d" else I64)
+         for j, (name, code) in enumerate(CALL + SETTINGS)}
     a.update({name: c.b.inttoptr(c.load(args["pointers"], i64(j), I64), PTR)
               for j, name in enumerate(POINTERS)})
     a["out_f"] = c.at(frame, i64(RESULTS))
