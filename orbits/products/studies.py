@@ -114,11 +114,32 @@ def _die_with_parent(parent):
     threading.Thread(target=watch, daemon=True).start()
 
 
+class _Future(concurrent.futures.Future):
+    """A case of :class:`_Pool`.  When a worker dies (a signal to the whole process group),
+    CPython 3.11's manager thread marks every case it still lists as failed, cases that the
+    caller has cancelled meanwhile too, and ``set_exception`` on a cancelled future raises
+    ``InvalidStateError`` in that thread, whose traceback lands on stderr.  As in CPython
+    3.12's ``terminate_broken``, a cancelled case stays cancelled instead."""
+
+    def set_exception(self, exception):
+        try:
+            super().set_exception(exception)
+        except concurrent.futures.InvalidStateError:
+            if not self.cancelled():
+                raise
+
+
 class _Pool(concurrent.futures.ProcessPoolExecutor):
     """The executor of :func:`process_pool`: workers start with SIGINT blocked (so that Ctrl-C
-    during their start-up, before the initialiser runs, prints nothing in them), and leaving
-    the ``with`` block by an exception (Ctrl-C included) cancels the queued cases and ends
-    the workers instead of waiting for the whole sweep."""
+    during their start-up, before the initialiser runs, prints nothing in them), its cases are
+    :class:`_Future`, and leaving the ``with`` block by an exception (Ctrl-C included) cancels
+    the queued cases and ends the workers instead of waiting for the whole sweep."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = super().submit(fn, *args, **kwargs)
+        # only this thread cancels (shutdown, or map's clean-up): the class is in place first
+        future.__class__ = _Future
+        return future
 
     def _spawn_process(self):  # the hook of ProcessPoolExecutor that starts one worker
         # the signal mask is inherited through fork and exec: the worker unblocks SIGINT in
@@ -132,24 +153,10 @@ class _Pool(concurrent.futures.ProcessPoolExecutor):
     def __exit__(self, kind, value, traceback):
         if kind is not None:
             workers = list((self._processes or {}).values())  # shutdown forgets them
-            pending = self._pending_work_items
             self.shutdown(wait=False, cancel_futures=True)
-            # let the manager thread drop the cancelled cases first: ending the workers while
-            # one is still listed makes it set an exception on a cancelled future and die
-            # with an InvalidStateError traceback (CPython 3.11's terminate_broken)
-            end = time.monotonic() + 2.0
-            while time.monotonic() < end and _any_cancelled(pending):
-                time.sleep(0.01)
             for process in workers:
                 process.terminate()  # the running cases are lost with the run
         return super().__exit__(kind, value, traceback)
-
-
-def _any_cancelled(pending):
-    try:
-        return any(item.future.cancelled() for item in list(pending.values()))
-    except RuntimeError:  # changed by the manager thread while copied: look again
-        return True
 
 
 def process_pool(workers):

@@ -188,6 +188,28 @@ def test_executor_must_be_an_executor():
         studies.process_pool(0)
 
 
+def test_a_cancelled_case_of_a_broken_pool_stays_cancelled():
+    """What the manager thread of a pool whose worker died does to every case it lists
+    (CPython 3.11's ``terminate_broken``): ``set_exception``.  On a case the caller cancelled
+    meanwhile it must not raise (the thread would die with a traceback on stderr); on a
+    finished one it still does."""
+    broken = concurrent.futures.process.BrokenProcessPool("a worker died")
+    with studies.process_pool(1) as pool:
+        first = pool.submit(math.sqrt, 4.0)
+        queued = pool.submit(math.sqrt, 9.0)
+        assert isinstance(queued, studies._Future) and first.result(timeout=60) == 2.0
+    cancelled = studies._Future()
+    assert cancelled.cancel()
+    cancelled.set_exception(broken)
+    assert cancelled.cancelled()
+    with pytest.raises(concurrent.futures.InvalidStateError):
+        first.set_exception(broken)
+    plain = concurrent.futures.Future()
+    plain.cancel()
+    with pytest.raises(concurrent.futures.InvalidStateError):  # what the pool's would do
+        plain.set_exception(broken)
+
+
 def test_same_rows_serial_process_pool_and_dask():
     from dask.distributed import Client, LocalCluster
 
