@@ -87,9 +87,8 @@ def _entry_function(buffer):
     method = _entry_def()
     if method is None:
         return None
-    new = ctypes.pythonapi.PyCFunction_NewEx
-    new.restype, new.argtypes = ctypes.py_object, [ctypes.c_void_p, ctypes.py_object,
-                                                   ctypes.py_object]
+    new = ctypes.PYFUNCTYPE(ctypes.py_object, ctypes.c_void_p, ctypes.py_object,
+                            ctypes.py_object)(("PyCFunction_NewEx", ctypes.pythonapi))
     return new(ctypes.addressof(method), buffer, None)
 
 
