@@ -216,6 +216,7 @@ def state_run(state, t_end, mu, rtol, atol, max_steps, min_radius, field, abort)
     run = frame.entry
     if run is None:
         return None
+    # _prepare's tests, here first: the call costs more than the run of a zero duration
     if field is not frame.settings or abort is not frame.abort or \
             max_steps != frame.max_steps or min_radius != frame.min_radius:
         _prepare(frame, field, field[2].shape[1], mu, rtol, atol, max_steps, min_radius, abort)

@@ -1,8 +1,9 @@
 """The propagation functions: validated calls of the kernels of :mod:`orbits.core`.
 
-A single propagation is a :class:`~.propagator.Propagator`'s (kept per settings); a Taylor one
-calls the generated stepper (:mod:`orbits.core.single`) and needs no numba; DOP853 and the batches are numba kernels (:mod:`orbits.core.kernels`), imported on
-their first use (:func:`orbits.integrate.arguments.numba_kernels`)."""
+A single propagation is a :class:`~.propagator.Propagator`'s (kept per settings); a Taylor
+one calls the generated stepper (:mod:`orbits.core.single`) and needs no numba; DOP853 and
+the batches are numba kernels (:mod:`orbits.core.kernels`), imported on their first use
+(:func:`orbits.integrate.arguments.numba_kernels`)."""
 
 import os
 from concurrent.futures import ThreadPoolExecutor, wait

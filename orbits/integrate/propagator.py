@@ -20,13 +20,10 @@ from .arguments import field_arguments, numba_kernels
 from .interrupt import flag, handle_pending
 from .limits import (DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_MIN_RADIUS, DEFAULT_RTOL,
                      STATUS_MESSAGES, SUCCESS)
-from .results import Propagation
+from .results import _propagation
 from .validation import (_IDENTITY, _NO_ROWS, _NO_TIMES, _check_duration, _check_limits,
                          _check_method, _check_mu, _check_times, _check_tolerances, _failure,
                          _state_values)
-
-
-_new = object.__new__
 
 
 class Propagator:
@@ -190,15 +187,13 @@ class Propagator:
         if t_eval is not None:
             traj = samples[:, :n].copy() if stm else samples
             stm_traj = samples[:, n:].reshape(-1, n, n).copy() if stm else None
-        result = _new(Propagation)  # (see results._propagation)
-        result.__dict__.update({
+        return _propagation({
             "state": y_out[:n].copy() if stm else y_out, "time": duration, "steps": steps,
             "rejected": rejected, "evaluations": nfev, "times": t_eval, "trajectory": traj,
             "stm": y_out[n:].reshape(n, n).copy() if stm else None, "stm_trajectory": stm_traj,
             "status": SUCCESS, "message": self._message, "error_estimate": err,
             "rtol": self._rtol, "atol": self._atol, "method": self._method, "order": order,
             "displacement": move})
-        return result
 
 
 #: (settings) -> Propagator, for the propagation functions' calls with settings of the exact

@@ -36,20 +36,6 @@ def _check_mu(mass_ratio):
     return cr3bp.check_mass_ratio(mass_ratio)  # refuses strings and booleans too
 
 
-def _state_array(state, name="state"):
-    """A finite planar (4) or spatial (6) state as a float array (fast path for the common
-    call: this wrapper's overhead is a visible part of a short propagation)."""
-    arr = state if type(state) is np.ndarray and state.dtype == np.float64 else None
-    if arr is None or arr.ndim != 1 or arr.shape[0] not in (4, 6) or \
-            not all(map(math.isfinite, arr.tolist())):
-        # booleans, strings and complex numbers refused; anything else converted
-        arr = checks.check_finite(name, state)
-        if arr.shape not in ((4,), (6,)):
-            raise InputError(f"{name} must be 4 numbers (x, y, vx, vy) or 6 (x, y, z, vx, vy, "
-                             f"vz), got shape {arr.shape}")
-    return np.ascontiguousarray(arr)
-
-
 _F64 = np.dtype(np.float64)
 
 
@@ -62,7 +48,12 @@ def _state_values(state, name="state"):
         values = state.tolist()
         if math.isfinite(sum(values)) or all(map(math.isfinite, values)):
             return values
-    return _state_array(state, name).tolist()
+    # booleans, strings and complex numbers refused; anything else converted
+    arr = checks.check_finite(name, state)
+    if arr.shape not in ((4,), (6,)):
+        raise InputError(f"{name} must be 4 numbers (x, y, vx, vy) or 6 (x, y, z, vx, vy, "
+                         f"vz), got shape {arr.shape}")
+    return arr.tolist()
 
 
 def _check_limits(max_steps, min_radius):
